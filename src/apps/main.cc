@@ -40,7 +40,6 @@ Scenario LoadWithSettings(const std::string& file, const std::vector<std::string
 
 void ProgressLine(double done, double total) {
   std::cerr << fmt::format("\r  simulated {:.0f} / {:.0f} s", done, total) << std::flush;
-  if (done + 1.0 >= total) std::cerr << "\n";
 }
 
 int CmdRun(const std::string& file, const std::vector<std::string>& sets, const std::string& out,
@@ -53,20 +52,33 @@ int CmdRun(const std::string& file, const std::vector<std::string>& sets, const 
   ro.out_dir = out;
   if (s.sim.duration_s >= 30.0 && !json) ro.progress = ProgressLine;
   const auto r = RunScenario(s, ro);
+  if (ro.progress) std::cerr << "\n";  // a path run may end before its duration_s
   recorder.Finish();
   if (json) {
     std::cout << r.doc.dump(2) << std::endl;
     return 0;
   }
-  std::cout << fmt::format("scenario {} ({} s simulated in {:.3f} s)\n", s.sim.name, s.sim.duration_s,
+  std::cout << fmt::format("scenario {} ({:.1f} s simulated{} in {:.3f} s)\n", s.sim.name,
+                           r.result.duration_s,
+                           s.repetitions > 1 ? fmt::format(", {} repetitions", s.repetitions) : "",
                            r.result.wall_time_s);
+  if (s.repetitions > 1) std::cout << "  metrics: mean over the repetitions (+- sample standard deviation)\n";
   for (const auto& [k, v] : r.doc["metrics"].items()) {
-    std::cout << fmt::format("  {:<30} {}\n", k, v.is_null() ? "n/a" : fmt::format("{:.4g}", v.get<double>()));
+    const auto& sd = r.doc["metrics_spread"][k];
+    std::cout << fmt::format("  {:<30} {}{}\n", k, v.is_null() ? "n/a" : fmt::format("{:.4g}", v.get<double>()),
+                             sd.is_number() ? fmt::format(" +- {:.2g}", sd.get<double>()) : "");
+  }
+  if (r.doc["run"].contains("path_completed") && r.doc["run"]["path_completed"].is_boolean()) {
+    std::cout << fmt::format("  path {}: {:.1f} m driven, {} GNSS fixes ({} float), {} tracker updates\n",
+                             r.doc["run"]["path_completed"].get<bool>() ? "completed" : "NOT completed",
+                             r.doc["run"]["distance_m"].get<double>(), r.doc["run"]["gnss_fixes"].get<std::uint64_t>(),
+                             r.doc["run"]["gnss_float_fixes"].get<std::uint64_t>(),
+                             r.doc["run"]["tracker_updates"].get<std::uint64_t>());
   }
   std::cout << fmt::format("  tau_dt_s = {} ({})\n", r.doc["config"]["tau_dt_s"].dump(),
                            r.doc["config"]["tau_dt_source"].get<std::string>());
   std::cout << "wrote " << r.csv_path << ", " << r.json_path;
-  if (!r.plot_path.empty()) std::cout << ", " << r.plot_path;
+  for (const auto& plot : r.plots) std::cout << ", " << plot;
   for (const auto& path : recorder.Paths()) std::cout << ", " << path;
   std::cout << "\n";
   if (!r.plot_error.empty()) std::cerr << "warning: plot not drawn: " << r.plot_error << "\n";

@@ -111,7 +111,7 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
   sim::TransportBridge bridge2(bus2, *ch2);
   sim::HilRig rig(sc.sim, bus1, bus2, /*with_ecu=*/false);
   sim::SimResult result;
-  result.series.Reserve(static_cast<std::size_t>(sc.sim.duration_s / sc.sim.log_period_s) + 2);
+  result.series.Reserve(static_cast<std::size_t>(sc.sim.duration_s / sc.sim.log_period_s) + 2, sc.sim.field.enabled);
   out << fmt::format("ehsteer plant: {} for {} s, can1 {}, can2 {}\n", o.config, sc.sim.duration_s, o.can1, o.can2)
       << std::flush;
   MaybeSchedFifo(o.sched_fifo, out);

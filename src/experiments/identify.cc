@@ -100,6 +100,7 @@ double IdentifyDeadTime(const sim::SimConfig& base) {
   c.duration_s = 2.0;
   c.ecu.controller.dead_time_enabled = false;
   c.ecu.controller.static_friction_enabled = false;
+  c.field.path.kind = sim::PathKind::kNone;  // a field scenario: same load and speed, no tracker
   if (c.load.kind == sim::LoadKind::kHil && c.load.orifice_area_mm2 <= 0.0) c.load.peak_load_n = 0.0;
   const auto r = sim::RunSimulation(c);
   const auto fm = FirstMotionS(r.series.t_s, r.series.measured_deg, c.target.start_s, 0.1);

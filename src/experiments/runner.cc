@@ -3,6 +3,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
+#include <span>
 
 #include <fmt/format.h>
 
@@ -10,6 +13,8 @@
 #include "experiments/identify.h"
 #include "experiments/metrics.h"
 #include "experiments/plot.h"
+#include "guidance/path_file.h"
+#include "guidance/tracking_error.h"
 
 namespace ehsteer::experiments {
 
@@ -25,16 +30,23 @@ std::size_t FirstIndexAtOrAfter(const std::vector<double>& t, double t0) {
   return i;
 }
 
+// Columns 1-14 always; 15-18 (x_m, y_m, yaw_deg, tracker_lateral_m) in field tests.
 void WriteCsv(const std::string& path, const sim::SimSeries& s) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error(fmt::format("cannot write {}", path));
+  const bool field = s.x_m.size() == s.t_s.size() && !s.x_m.empty();
   out << "time_s,target_deg,measured_deg,angle_deg,setpoint,spool,p_a_bar,p_b_bar,p_pump_bar,"
-         "load_n,ehpv_flow_lpm,column_deg,deflection_deg,motor_torque_nm\n";
+         "load_n,ehpv_flow_lpm,column_deg,deflection_deg,motor_torque_nm"
+      << (field ? ",x_m,y_m,yaw_deg,tracker_lateral_m\n" : "\n");
   for (std::size_t i = 0; i < s.t_s.size(); ++i) {
-    out << fmt::format("{:.3f},{:.4f},{:.4f},{:.4f},{:.1f},{:.4f},{:.3f},{:.3f},{:.3f},{:.1f},{:.3f},{:.3f},{:.3f},{:.4f}\n",
+    out << fmt::format("{:.3f},{:.4f},{:.4f},{:.4f},{:.1f},{:.4f},{:.3f},{:.3f},{:.3f},{:.1f},{:.3f},{:.3f},{:.3f},{:.4f}",
                        s.t_s[i], s.target_deg[i], s.measured_deg[i], s.angle_deg[i], s.setpoint[i],
                        s.spool[i], s.p_a_bar[i], s.p_b_bar[i], s.p_pump_bar[i], s.load_n[i],
                        s.ehpv_flow_lpm[i], s.column_deg[i], s.deflection_deg[i], s.motor_torque_nm[i]);
+    if (field) {
+      out << fmt::format(",{:.4f},{:.4f},{:.3f},{:.4f}", s.x_m[i], s.y_m[i], s.yaw_deg[i], s.tracker_lateral_m[i]);
+    }
+    out << "\n";
   }
   out.flush();
   if (!out) throw std::runtime_error(fmt::format("error writing {}", path));
@@ -75,8 +87,10 @@ double ResolveLoadOrifice(Scenario& s) {
 nlohmann::json ComputeMetrics(const Scenario& sc, const sim::SimResult& r) {
   const auto& s = r.series;
   const auto& target = sc.sim.target;
-  const bool step = target.kind == sim::TargetKind::kStep;
-  const bool sine = target.kind == sim::TargetKind::kSine;
+  // With a path the tracker sets the target: the test-signal metrics do not apply.
+  const bool tracking = sc.sim.field.enabled && sc.sim.field.path.kind != sim::PathKind::kNone;
+  const bool step = !tracking && target.kind == sim::TargetKind::kStep;
+  const bool sine = !tracking && target.kind == sim::TargetKind::kSine;
   nlohmann::json m;
   const double window = step ? target.start_s : sc.metrics_start_s;
   const std::size_t i0 = FirstIndexAtOrAfter(s.t_s, window);
@@ -112,10 +126,61 @@ nlohmann::json ComputeMetrics(const Scenario& sc, const sim::SimResult& r) {
     m["mean_stall_after_reversal_s"] = nullptr;
   }
   m["peak_load_n"] = PeakAbs(s.load_n);
+  // Field tests with a path: tracking error of the rear-axle centre against the path geometry.
+  m["rms_tracking_error_straight_m"] = nullptr;
+  m["rms_tracking_error_curve_m"] = nullptr;
+  if (sc.sim.field.enabled && sc.sim.field.path.kind != sim::PathKind::kNone && s.x_m.size() > i0) {
+    const guidance::Path path = sim::BuildPath(sc.sim.field);
+    const auto te = guidance::ComputeTrackingError(
+        path, std::span<const double>(s.x_m).subspan(i0), std::span<const double>(s.y_m).subspan(i0));
+    if (te.straight_samples > 0) m["rms_tracking_error_straight_m"] = te.rms_straight_m;
+    if (te.rms_curve_m) m["rms_tracking_error_curve_m"] = *te.rms_curve_m;
+  }
   m["bus_load_ch1_pct"] = r.bus_load_ch1_pct;
   m["bus_load_ch2_pct"] = r.bus_load_ch2_pct;
   return m;
 }
+
+namespace {
+
+// Mean and sample standard deviation (n - 1) of each metric over the repetitions; null where
+// any repetition has no value (and the spread of a single run).
+void Aggregate(const std::vector<nlohmann::json>& runs, nlohmann::json& mean, nlohmann::json& spread) {
+  mean = nlohmann::json::object();
+  spread = nlohmann::json::object();
+  for (const auto& [key, first] : runs.front().items()) {
+    std::vector<double> v;
+    for (const auto& r : runs) {
+      if (r[key].is_number()) v.push_back(r[key].get<double>());
+    }
+    if (v.size() != runs.size()) {
+      mean[key] = nullptr;
+      spread[key] = nullptr;
+      continue;
+    }
+    double sum = 0.0;
+    for (double x : v) sum += x;
+    const double mu = sum / static_cast<double>(v.size());
+    mean[key] = mu;
+    if (v.size() < 2) {
+      spread[key] = nullptr;
+      continue;
+    }
+    double ss = 0.0;
+    for (double x : v) ss += (x - mu) * (x - mu);
+    spread[key] = std::sqrt(ss / static_cast<double>(v.size() - 1));
+  }
+}
+
+std::string RepCsvPath(const std::string& base, int i) {
+  return i == 0 ? base + ".csv" : fmt::format("{}-rep{}.csv", base, i + 1);
+}
+
+double Scaled(const nlohmann::json& v, double k) {
+  return v.is_number() ? k * v.get<double>() : std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
 
 RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
   RunOutput out;
@@ -123,18 +188,51 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
   const bool orifice_searched = sc.sim.load.kind == sim::LoadKind::kHil &&
                                 sc.sim.load.orifice_area_mm2 <= 0.0 && sc.sim.load.peak_load_n > 0.0;
   ResolveLoadOrifice(sc);
-  out.result = sim::RunSimulation(sc.sim, opt.progress);
   std::filesystem::create_directories(opt.out_dir);
   const std::string base = (std::filesystem::path(opt.out_dir) / sc.sim.name).string();
-  out.csv_path = base + ".csv";
+  const int reps = sc.repetitions;
+  const bool field = sc.sim.field.enabled;
+  const bool has_path = field && sc.sim.field.path.kind != sim::PathKind::kNone;
+
+  std::vector<nlohmann::json> rep_metrics;
+  nlohmann::json rep_docs = nlohmann::json::array();
+  for (int i = 0; i < reps; ++i) {
+    sim::SimConfig cfg = RepetitionConfig(sc, i);
+    if (i > 0) cfg.sinks.clear();  // CAN logs and captures record the first repetition
+    sim::ProgressFn progress;
+    if (opt.progress) {
+      const double total = cfg.duration_s * reps;
+      const double offset = cfg.duration_s * i;
+      progress = [&opt, total, offset](double done, double) { opt.progress(offset + done, total); };
+    }
+    sim::SimResult r = sim::RunSimulation(cfg, progress);
+    const std::string csv = RepCsvPath(base, i);
+    WriteCsv(csv, r.series);
+    rep_metrics.push_back(ComputeMetrics(sc, r));
+    rep_docs.push_back({{"repetition", i + 1},
+                        {"sensor_seed", cfg.plant.sensor.seed},
+                        {"csv", csv},
+                        {"simulated_s", r.duration_s},
+                        {"wall_time_s", r.wall_time_s},
+                        {"path_completed", has_path ? nlohmann::json(r.path_completed) : nlohmann::json(nullptr)},
+                        {"metrics", rep_metrics.back()}});
+    if (i == 0) {
+      out.result = std::move(r);
+    } else {
+      out.result.wall_time_s += r.wall_time_s;
+    }
+  }
+  out.csv_path = RepCsvPath(base, 0);
   out.json_path = base + ".json";
-  WriteCsv(out.csv_path, out.result.series);
 
   nlohmann::json doc;
   doc["scenario"] = sc.sim.name;
   doc["file"] = sc.path;
   doc["description"] = sc.description;
-  doc["metrics"] = ComputeMetrics(sc, out.result);
+  nlohmann::json mean, spread;
+  Aggregate(rep_metrics, mean, spread);
+  doc["metrics"] = mean;
+  doc["metrics_spread"] = spread;
   const bool ehpv = sc.sim.system == sim::SteeringSystem::kEhpv;
   doc["config"] = {
       {"system", ehpv ? "ehpv" : "eps"},
@@ -148,24 +246,65 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
       {"hil_orifice_source", orifice_searched ? "searched for the peak load" : "scenario"},
       {"plant_step_s", sc.sim.plant_step_s},
       {"duration_s", sc.sim.duration_s},
+      {"repetitions", reps},
   };
+  if (field) {
+    const auto& f = sc.sim.field;
+    doc["config"]["field"] = {
+        {"speed_kmh", f.speed_kmh},
+        {"steering_load_n", sc.sim.load.kind == sim::LoadKind::kField
+                                ? nlohmann::json(vehicle::SteeringLoadFromSpeed(f.speed_mps()))
+                                : nlohmann::json(nullptr)},
+        {"path", has_path ? nlohmann::json(sim::BuildPath(f).length_m()) : nlohmann::json(nullptr)},
+        {"tracker_law", has_path ? nlohmann::json(ecu::ToString(f.tracker.law)) : nlohmann::json(nullptr)},
+        {"disturbances", f.tractor.disturbances_enabled}};
+  }
   doc["run"] = {{"wall_time_s", out.result.wall_time_s},
+                {"simulated_s", out.result.duration_s},
                 {"frames_ch1", out.result.frames_ch1},
                 {"frames_ch2", out.result.frames_ch2},
                 {"valve_commands", out.result.valve_commands},
                 {"malformed_frames", out.result.malformed_frames},
                 {"final_ecu_state", out.result.final_ecu_state}};
+  if (field) {
+    doc["run"]["distance_m"] = out.result.distance_m;
+    doc["run"]["gnss_fixes"] = out.result.gnss_fixes;
+    doc["run"]["gnss_float_fixes"] = out.result.gnss_float_fixes;
+    doc["run"]["tracker_updates"] = out.result.tracker_updates;
+    doc["run"]["path_completed"] = has_path ? nlohmann::json(out.result.path_completed) : nlohmann::json(nullptr);
+  }
+  doc["repetitions"] = rep_docs;
   doc["notes"] =
       "Simulated on the ehsteer digital twin; every figure comes from the model (docs/plant.md). "
-      "Angles are the simulated wheel-angle sensor's readings.";
+      "Angles are the simulated wheel-angle sensor's readings."
+      + std::string(reps > 1 ? " metrics: mean over the repetitions; metrics_spread: their sample standard deviation." : "")
+      + std::string(field ? " Tracking errors: the rear-axle centre's true track against the path geometry (docs/metrics.md)." : "");
 
+  std::string path_csv;
+  if (has_path) {
+    path_csv = base + "-path.csv";
+    guidance::WritePathCsv(sim::BuildPath(sc.sim.field), path_csv);
+  }
+  auto try_plot = [&out](const std::function<void()>& draw, const std::string& path) {
+    try {
+      draw();
+      out.plots.push_back(path);
+    } catch (const std::exception& e) {
+      if (!out.plot_error.empty()) out.plot_error += "; ";
+      out.plot_error += e.what();
+    }
+  };
   if (opt.plots) {
     PlotSpec spec;
     spec.csv_path = out.csv_path;
-    spec.title = sc.sim.name;
+    spec.title = sc.sim.name + (reps > 1 ? " (repetition 1)" : "");
     spec.output_path = base + ".svg";
     spec.panels.push_back({"Steered-wheel angle", "angle (deg)",
                            {{"target", 2, "x1y1", "lines"}, {"measured", 3, "x1y1", "lines"}}, ""});
+    if (has_path) {
+      spec.panels.push_back({"Path tracker (from the bus)", "lateral deviation (m)",
+                             {{"tracker's lateral deviation", 18, "x1y1", "lines"}}, ""});
+    }
     if (ehpv) {
       spec.panels.push_back({"EHPV", "set-point (of +-250)",
                              {{"set-point", 5, "x1y1", "lines"}, {"spool", 6, "x1y2", "lines"}},
@@ -178,14 +317,43 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
     spec.panels.push_back({"Chamber pressures and load", "pressure (bar)",
                            {{"p_A", 7, "x1y1", "lines"}, {"p_B", 8, "x1y1", "lines"}, {"load", 10, "x1y2", "lines"}},
                            "load (N)"});
-    try {
-      RenderPlot(spec);
-      out.plot_path = spec.output_path;
-    } catch (const std::exception& e) {
-      out.plot_error = e.what();
+    try_plot([&] { RenderPlot(spec); }, spec.output_path);
+    out.plot_path = out.plots.empty() ? "" : out.plots.front();
+    if (field) {
+      XYPlotSpec xy;
+      xy.csv_path = out.csv_path;
+      xy.title = sc.sim.name + ": overhead view (east, north)";
+      xy.xlabel = "east (m)";
+      xy.ylabel = "north (m)";
+      xy.output_path = base + "-overhead.svg";
+      if (has_path) xy.lines.push_back({"path", 2, 3, "lines lw 3 lc rgb \"#bbbbbb\"", path_csv});
+      for (int i = 0; i < reps; ++i) {
+        xy.lines.push_back({fmt::format("driven, repetition {}", i + 1), 15, 16, "lines", RepCsvPath(base, i)});
+      }
+      try_plot([&] { PlotXY(xy); }, xy.output_path);
+      std::vector<std::string> labels = {"steered angle (deg)"};
+      if (has_path) {
+        labels.push_back("straights (cm)");
+        labels.push_back("curves (cm)");
+      }
+      std::vector<std::string> series;
+      for (int i = 0; i < reps; ++i) series.push_back(fmt::format("repetition {}", i + 1));
+      std::vector<std::vector<double>> values(labels.size(), std::vector<double>(reps));
+      for (int i = 0; i < reps; ++i) {
+        const auto& m = rep_metrics[static_cast<std::size_t>(i)];
+        values[0][static_cast<std::size_t>(i)] = Scaled(m["rms_angle_error_deg"], 1.0);
+        if (has_path) {
+          values[1][static_cast<std::size_t>(i)] = Scaled(m["rms_tracking_error_straight_m"], 100.0);
+          values[2][static_cast<std::size_t>(i)] = Scaled(m["rms_tracking_error_curve_m"], 100.0);
+        }
+      }
+      const std::string bars = base + "-rms.svg";
+      try_plot([&] { RenderBarChart(sc.sim.name + ": RMS errors", "RMS error", labels, series, values, bars); },
+               bars);
     }
   }
-  doc["outputs"] = {{"csv", out.csv_path}, {"plot", out.plot_path}, {"json", out.json_path}};
+  doc["outputs"] = {{"csv", out.csv_path}, {"plot", out.plot_path}, {"plots", out.plots}, {"json", out.json_path}};
+  if (!path_csv.empty()) doc["outputs"]["path_csv"] = path_csv;
   if (!out.plot_error.empty()) doc["outputs"]["plot_error"] = out.plot_error;
   std::ofstream js(out.json_path);
   if (!js) throw std::runtime_error(fmt::format("cannot write {}", out.json_path));

@@ -4,10 +4,14 @@
 // Metric names (inside "metrics", null where a metric does not apply to the test):
 //   rms_angle_error_deg, first_motion_s, pressure_onset_s, settle_s, steady_state_error_pct,
 //   lag_s, max_stall_after_reversal_s, mean_stall_after_reversal_s, peak_load_n,
-//   bus_load_ch1_pct, bus_load_ch2_pct. Definitions: docs/metrics.md.
+//   bus_load_ch1_pct, bus_load_ch2_pct, rms_tracking_error_straight_m,
+//   rms_tracking_error_curve_m. Definitions: docs/metrics.md.
+// A scenario with repetitions = n runs n times with moved seeds: "metrics" is the mean over the
+// runs, "metrics_spread" their sample standard deviation, "repetitions" each run's metrics.
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -24,10 +28,11 @@ struct RunOptions {
 struct RunOutput {
   nlohmann::json doc;  ///< {"scenario", "file", "metrics", "config", "notes"}
   std::string csv_path;
-  std::string plot_path;  ///< empty when plots are off or gnuplot failed
+  std::string plot_path;  ///< the time-history plot; empty when plots are off or gnuplot failed
+  std::vector<std::string> plots;  ///< every plot drawn (field tests add overhead view, RMS bars)
   std::string json_path;
   std::string plot_error;
-  sim::SimResult result;
+  sim::SimResult result;  ///< of the first repetition (wall_time_s: all repetitions)
 };
 
 /// Metrics of a finished run of `scenario`.

@@ -1,6 +1,7 @@
 #include "experiments/scenario.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -45,7 +46,9 @@ double NumberOf(const toml::node& n, const std::string& where) {
 
 class Registry {
  public:
-  explicit Registry(Scenario& s) : s_(s) { Build(); }
+  explicit Registry(Scenario& s, std::string base_dir = "") : s_(s), base_dir_(std::move(base_dir)) {
+    Build();
+  }
   const std::vector<Key>& keys() const { return keys_; }
   const Key* Find(const std::string& name) const {
     for (const auto& k : keys_) {
@@ -155,7 +158,8 @@ class Registry {
     Number("target.offset_deg", &c.target.offset_deg);
 
     Enum("load.kind", &c.load.kind,
-         {{"none", LoadKind::kNone}, {"hil", LoadKind::kHil}, {"coulomb", LoadKind::kCoulomb}});
+         {{"none", LoadKind::kNone}, {"hil", LoadKind::kHil}, {"coulomb", LoadKind::kCoulomb},
+          {"field", LoadKind::kField}});
     Number("load.orifice_area_mm2", &c.load.orifice_area_mm2);
     Number("load.peak_load_n", &c.load.peak_load_n);
     Number("load.force_n", &c.load.force_n);
@@ -269,18 +273,95 @@ class Registry {
     Integer("sensor.adc_bits", &n.adc_bits, 4, 24);
     Number("sensor.noise_std_deg", &n.noise_std_deg);
     Number("sensor.sample_period_s", &n.sample_period_s);
-    keys_.push_back({"sensor.seed", "integer",
-                     [&n](const toml::node& node, const std::string& where) {
+    Seed("sensor.seed", &n.seed);
+
+    // Field tests (sim/field.h, docs/scenarios.md "Field tests")
+    auto& f = c.field;
+    Bool("field.enabled", &f.enabled);
+    Number("field.speed_kmh", &f.speed_kmh);
+    Number("field.origin_lat_deg", &f.origin_lat_deg);
+    Number("field.origin_lon_deg", &f.origin_lon_deg);
+    Number("field.origin_height_m", &f.origin_height_m);
+    Number("field.initial_lateral_m", &f.initial_lateral_m);
+    Number("field.initial_heading_deg", &f.initial_heading_deg);
+    Number("field.rtk_outage_start_s", &f.rtk_outage_start_s);
+    Number("field.rtk_outage_duration_s", &f.rtk_outage_duration_s);
+    Number("field.load_variation_frac", &f.load_variation_frac);
+    Number("field.load_variation_correlation_s", &f.load_variation_correlation_s);
+    Seed("field.load_seed", &f.load_seed);
+    auto& tr = f.tractor;
+    Number("tractor.wheelbase_m", &tr.wheelbase_m);
+    Number("tractor.antenna_forward_m", &tr.antenna_forward_m);
+    Number("tractor.antenna_height_m", &tr.antenna_height_m);
+    Bool("tractor.disturbances", &tr.disturbances_enabled);
+    Number("tractor.lateral_slip_std_m_s", &tr.lateral_slip_std_m_s);
+    Number("tractor.lateral_slip_correlation_s", &tr.lateral_slip_correlation_s);
+    Number("tractor.yaw_rate_noise_std_rad_s", &tr.yaw_rate_noise_std_rad_s);
+    Number("tractor.yaw_rate_noise_correlation_s", &tr.yaw_rate_noise_correlation_s);
+    Seed("tractor.seed", &tr.seed);
+    auto& g = f.gnss;
+    Number("gnss.period_s", &g.gnss.period_s);
+    Number("gnss.latency_s", &g.gnss.latency_s);
+    Number("gnss.rtk_horizontal_std_m", &g.gnss.rtk_horizontal_std_m);
+    Number("gnss.rtk_vertical_std_m", &g.gnss.rtk_vertical_std_m);
+    Number("gnss.float_horizontal_std_m", &g.gnss.float_horizontal_std_m);
+    Number("gnss.float_vertical_std_m", &g.gnss.float_vertical_std_m);
+    Seed("gnss.seed", &g.gnss.seed);
+    Seconds("gnss.publish_period_s", &g.publish_period_ns);
+    Bool("gnss.dead_reckoning", &g.dead_reckoning);
+    Number("gnss.speed_noise_std_mps", &g.speed_noise_std_mps);
+    Number("ins.period_s", &g.ins.period_s);
+    Number("ins.gyro_bias_deg_h", &g.ins.gyro_bias_deg_h);
+    Number("ins.angle_random_walk_deg_rt_h", &g.ins.angle_random_walk_deg_rt_h);
+    Number("ins.heading_noise_std_deg", &g.ins.heading_noise_std_deg);
+    Seed("ins.seed", &g.ins.seed);
+    auto& ps = f.path;
+    Enum("path.kind", &ps.kind,
+         {{"none", sim::PathKind::kNone}, {"test1", sim::PathKind::kTest1},
+          {"test2", sim::PathKind::kTest2}, {"file", sim::PathKind::kFile}});
+    String("path.file",
+           [this, &ps](const std::string&, const std::string& v) {
+             namespace fs = std::filesystem;
+             // Relative to the scenario file's folder (from a file) or to the working directory.
+             ps.file = fs::path(v).is_relative() && !base_dir_.empty() ? (fs::path(base_dir_) / v).string() : v;
+           },
+           [&ps] { return ps.file; });
+    Number("path.corner_radius_m", &ps.corner_radius_m);
+    Number("path.line_length_m", &ps.test1.line_length_m);
+    Number("path.turn_radius_m", &ps.test1.turn_radius_m);
+    Number("path.length_m", &ps.test2.length_m);
+    auto& tk = f.tracker;
+    Enum("tracker.law", &tk.law,
+         {{"chained_form", ecu::TrackingLaw::kChainedForm},
+          {"pure_pursuit", ecu::TrackingLaw::kPurePursuit},
+          {"stanley", ecu::TrackingLaw::kStanley}});
+    Number("tracker.kp_per_m2", &tk.chained_form.kp_per_m2);
+    Number("tracker.kd_per_m", &tk.chained_form.kd_per_m);
+    Number("tracker.lookahead_m", &tk.pure_pursuit.lookahead_m);
+    Number("tracker.stanley_gain_per_s", &tk.stanley.gain_per_s);
+    Number("tracker.stanley_softening_mps", &tk.stanley.softening_mps);
+    Number("tracker.max_steer_deg", &tk.max_steer_deg);
+    Enum("tracker.output", &tk.output,
+         {{"target_angle", ecu::CommandSource::kTargetAngle}, {"guidance", ecu::CommandSource::kGuidance}});
+    Seconds("tracker.gnss_timeout_s", &tk.gnss_timeout_ns);
+    Number("tracker.end_margin_m", &tk.end_margin_m);
+    Integer("repetitions", &s_.repetitions, 1, 100);
+  }
+
+  void Seed(const std::string& name, unsigned* field) {
+    keys_.push_back({name, "integer",
+                     [field](const toml::node& node, const std::string& where) {
                        auto i = node.as_integer();
                        if (!i || i->get() < 0 || i->get() > 0xFFFFFFFFLL) {
                          ThrowConfigError(where, Describe(node), "must be an integer in [0, 4294967295]");
                        }
-                       n.seed = static_cast<unsigned>(i->get());
+                       *field = static_cast<unsigned>(i->get());
                      },
-                     [&n] { return fmt::format("{}", n.seed); }});
+                     [field] { return fmt::format("{}", *field); }});
   }
 
   Scenario& s_;
+  std::string base_dir_;
   std::vector<Key> keys_;
 };
 
@@ -326,7 +407,7 @@ Scenario ParseScenario(const std::string& text, const std::string& origin) {
     throw ConfigError(fmt::format("{}:{}:{}: TOML syntax error: {}", origin, b.line, b.column,
                                   e.description()));
   }
-  Registry reg(s);
+  Registry reg(s, std::filesystem::path(origin).parent_path().string());
   Walk(table, "", reg, origin);
   Finish(s);
   return s;
@@ -364,6 +445,16 @@ void ApplySetting(Scenario& s, const std::string& assignment) {
     throw ConfigError(fmt::format("--set: {}", e.what()));
   }
   Finish(s);
+}
+
+sim::SimConfig RepetitionConfig(const Scenario& s, int index) {
+  sim::SimConfig c = s.sim;
+  const unsigned d = static_cast<unsigned>(index) * kRepetitionSeedStride;
+  for (unsigned* seed : {&c.plant.sensor.seed, &c.field.tractor.seed, &c.field.gnss.gnss.seed,
+                         &c.field.gnss.ins.seed, &c.field.load_seed}) {
+    *seed += d;
+  }
+  return c;
 }
 
 std::vector<KeyInfo> ListKeys(Scenario& s) {

@@ -21,7 +21,13 @@ struct Scenario {
   bool tau_dt_given = false;       ///< controller.tau_dt_s set explicitly
   double metrics_start_s = 2.0;    ///< metrics of periodic tests skip the start-up before this
   double first_motion_threshold_deg = 0.1;
+  /// Runs of the test, as the thesis repeated its field tests; run i (from 0) adds
+  /// i * kRepetitionSeedStride to every seed (sensor, tractor, GNSS, INS, load).
+  int repetitions = 1;
 };
+inline constexpr unsigned kRepetitionSeedStride = 1000;
+/// The configuration of repetition `index` of a scenario (its seeds moved, see above).
+sim::SimConfig RepetitionConfig(const Scenario& scenario, int index);
 
 /// One settable key: its name, its type, and its current value as text.
 struct KeyInfo {

@@ -37,6 +37,16 @@ void SimConfig::Validate() const {
                      "finding the orifice from a peak load needs a moving (sine) target");
   }
   target.Validate();
+  field.Validate();
+  if (load.kind == LoadKind::kField && !field.enabled) {
+    ThrowConfigError("load.kind", "\"field\"", "needs a driving tractor (field.enabled = true)");
+  }
+  if (field.enabled && field.path.kind != PathKind::kNone &&
+      field.tracker.output != ecu.command_source) {
+    ThrowConfigError("tracker.output", field.tracker.output == ecu::CommandSource::kGuidance
+                                           ? "\"guidance\"" : "\"target_angle\"",
+                     "must match ecu.command_source (the steering ECU listens to one source)");
+  }
   ecu.Validate();
   pved.Validate();
   eps.Validate();
@@ -46,12 +56,14 @@ void SimConfig::Validate() const {
   }
 }
 
-void SimSeries::Reserve(std::size_t n) {
+void SimSeries::Reserve(std::size_t n, bool field) {
   for (auto* v : {&t_s, &target_deg, &measured_deg, &angle_deg, &setpoint, &spool, &p_a_bar,
                   &p_b_bar, &p_pump_bar, &load_n, &ehpv_flow_lpm, &column_deg, &deflection_deg,
                   &motor_torque_nm}) {
     v->reserve(n);
   }
+  if (!field) return;
+  for (auto* v : {&x_m, &y_m, &yaw_deg, &tracker_lateral_m}) v->reserve(n);
 }
 
 double HilOrificeAreaM2(const SimConfig& c) {
@@ -135,12 +147,78 @@ HilRig::HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& 
     in_.extra_static_n = config.plant.hil_load.seal_static_friction_n;
     in_.extra_coulomb_n = config.plant.hil_load.seal_coulomb_friction_n;
   }
+  const auto& field = config.field;
+  if (!field.enabled) return;
+  load_rng_.seed(field.load_seed);
+  const vehicle::LocalFrame frame = field.Frame();
+  vehicle::TractorState start;
+  const guidance::Path path = BuildPath(field);
+  if (!path.empty()) {
+    const auto p0 = path.Start();
+    start.x_m = p0.x_m - field.initial_lateral_m * std::sin(p0.heading_rad);
+    start.y_m = p0.y_m + field.initial_lateral_m * std::cos(p0.heading_rad);
+    start.yaw_rad = p0.heading_rad + DegToRad(field.initial_heading_deg);
+  } else {
+    start.yaw_rad = DegToRad(field.initial_heading_deg);
+  }
+  tractor_ = std::make_unique<vehicle::Tractor>(field.tractor, start);
+  gnss_port_ = std::make_unique<can::VirtualBusPort>(bus1);
+  gnss_ = std::make_unique<ecu::GnssNode>(field.gnss, frame, *gnss_port_);
+  if (!path.empty()) {
+    ecu::PathTrackerConfig tc = field.tracker;
+    tc.wheelbase_m = field.tractor.wheelbase_m;  // the tracker knows the tractor it steers
+    tc.antenna_forward_m = field.tractor.antenna_forward_m;
+    tc.antenna_height_m = field.tractor.antenna_height_m;
+    tc.ecu_address = config.ecu.address;
+    tracker_port_ = std::make_unique<can::VirtualBusPort>(bus1);
+    tracker_ = std::make_unique<ecu::PathTrackerNode>(tc, path, frame, *tracker_port_);
+  }
+}
+
+double HilRig::TargetDeg(TimeNs now) const {
+  return tracker_ ? tracker_->status().target_deg : config_.target.At(ToSeconds(now));
+}
+
+bool HilRig::Finished() const { return tracker_ && tracker_->status().finished; }
+
+void HilRig::ServiceField(TimeNs now) {
+  const auto& field = config_.field;
+  const double dt = last_field_ < 0 ? 0.0 : ToSeconds(now - last_field_);
+  last_field_ = now;
+  const double v = field.speed_mps();
+  if (dt > 0.0) {
+    const double before_x = tractor_->state().x_m, before_y = tractor_->state().y_m;
+    tractor_->Step({v, DegToRad(plant_.outputs().angle_deg)}, dt);
+    distance_m_ += std::hypot(tractor_->state().x_m - before_x, tractor_->state().y_m - before_y);
+    // Ground roughness: z_{k+1} = a z_k + sigma sqrt(1 - a^2) n_k (exact for any dt).
+    const double a = std::exp(-dt / field.load_variation_correlation_s);
+    load_factor_ = a * load_factor_ + field.load_variation_frac * std::sqrt(1.0 - a * a) * normal_(load_rng_);
+  }
+  if (config_.load.kind == LoadKind::kField) {
+    const double force = vehicle::SteeringLoadFromSpeed(v) * std::max(0.0, 1.0 + load_factor_);
+    in_.extra_coulomb_n = std::max(0.0, force - config_.plant.cylinder.coulomb_friction_n);
+    in_.extra_static_n = in_.extra_coulomb_n;
+  }
+  const auto& st = tractor_->state();
+  const auto ant = tractor_->AntennaPosition();
+  const double t = ToSeconds(now);
+  const bool outage = field.rtk_outage_start_s >= 0.0 && t >= field.rtk_outage_start_s &&
+                      t < field.rtk_outage_start_s + field.rtk_outage_duration_s;
+  ecu::GnssTruth truth;
+  truth.antenna = {ant.x_m, ant.y_m, ant.z_m};
+  truth.yaw_rad = st.yaw_rad;
+  truth.yaw_rate_rad_s = st.yaw_rate_rad_s;
+  truth.speed_mps = std::fabs(v);
+  truth.rtk_available = !outage;
+  gnss_->Tick(now, truth);
+  if (tracker_) tracker_->Tick(now);
 }
 
 HilRig::~HilRig() = default;
 
 void HilRig::ServiceNodes(TimeNs now) {
-  target_->Tick(now);
+  if (tractor_) ServiceField(now);
+  if (!tracker_) target_->Tick(now);
   // The ECU's control runs 1 ms after the sensor samples: unsynchronised nodes.
   if (ecu_ && now >= ecu_phase_ns_) ecu_->Tick(now);
   pved_.Tick(now);
@@ -165,7 +243,7 @@ const plant::SteeringPlantOutputs& HilRig::StepPlant(TimeNs now) {
 void HilRig::Log(TimeNs now, SimSeries& s) const {
   const auto& o = plant_.outputs();
   s.t_s.push_back(ToSeconds(now));
-  s.target_deg.push_back(config_.target.At(ToSeconds(now)));
+  s.target_deg.push_back(TargetDeg(now));
   s.measured_deg.push_back(o.measured_angle_deg);
   s.angle_deg.push_back(o.angle_deg);
   s.setpoint.push_back(ehpv_ ? pved_.spool_command() * 250.0 : 0.0);
@@ -173,11 +251,19 @@ void HilRig::Log(TimeNs now, SimSeries& s) const {
   s.p_a_bar.push_back(PaToBar(o.p_a_pa));
   s.p_b_bar.push_back(PaToBar(o.p_b_pa));
   s.p_pump_bar.push_back(PaToBar(o.p_pump_pa));
-  s.load_n.push_back(o.load_force_n);
+  // The HIL orifice load as it acts; a dry resistance (axle raised, field): its magnitude.
+  const bool dry = config_.load.kind == LoadKind::kCoulomb || config_.load.kind == LoadKind::kField;
+  s.load_n.push_back(dry ? in_.extra_coulomb_n + config_.plant.cylinder.coulomb_friction_n : o.load_force_n);
   s.ehpv_flow_lpm.push_back(o.ehpv_flow_lpm);
   s.column_deg.push_back(o.column_deg);
   s.deflection_deg.push_back(o.deflection_deg);
   s.motor_torque_nm.push_back(o.motor_torque_nm);
+  if (!tractor_) return;
+  const auto& st = tractor_->state();
+  s.x_m.push_back(st.x_m);
+  s.y_m.push_back(st.y_m);
+  s.yaw_deg.push_back(RadToDeg(st.yaw_rad));
+  s.tracker_lateral_m.push_back(tracker_ ? tracker_->status().lateral_m : 0.0);
 }
 
 SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress) {
@@ -197,15 +283,18 @@ SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress) {
   const TimeNs end = FromSeconds(config.duration_s);
   const TimeNs log_ns = FromSeconds(config.log_period_s);
   const std::int64_t ticks = end / dt_ns;
-  result.series.Reserve(static_cast<std::size_t>(end / log_ns) + 2);
+  result.series.Reserve(static_cast<std::size_t>(end / log_ns) + 2, config.field.enabled);
   TimeNs next_log = 0;
   TimeNs next_node = 0;
   TimeNs next_progress = kNsPerS;
   const auto load_start1 = bus1.Snapshot();
   const auto load_start2 = bus2.Snapshot();
 
+  TimeNs last = 0;
   for (std::int64_t k = 0; k <= ticks; ++k) {
     const TimeNs now = k * dt_ns;
+    last = now;
+    if (rig.Finished()) break;
     if (now >= next_node) {
       // The buses run event-exact whatever the call granularity; nodes only look at them here.
       bus1.AdvanceTo(now);
@@ -223,8 +312,16 @@ SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress) {
       progress(ToSeconds(now), config.duration_s);
     }
   }
-  bus1.AdvanceTo(end);
-  bus2.AdvanceTo(end);
+  bus1.AdvanceTo(last);
+  bus2.AdvanceTo(last);
+  result.duration_s = ToSeconds(last);
+  result.path_completed = rig.Finished();
+  result.distance_m = rig.distance_m();
+  if (rig.gnss()) {
+    result.gnss_fixes = rig.gnss()->stats().fixes;
+    result.gnss_float_fixes = rig.gnss()->stats().float_fixes;
+  }
+  if (rig.tracker()) result.tracker_updates = rig.tracker()->status().updates;
   result.bus_load_ch1_pct = can::VirtualBus::LoadPct(load_start1, bus1.Snapshot());
   result.bus_load_ch2_pct = can::VirtualBus::LoadPct(load_start2, bus2.Snapshot());
   result.frames_ch1 = bus1.Stats().frames_delivered;

@@ -7,11 +7,15 @@
 //   physical links: PVED-CC -> EHPV spool, EPS motor <-> column, cylinder -> sensor
 // Time advances in integer ticks of plant_step_s; nodes run on their own periods with fixed
 // phase offsets (unsynchronised ECUs). Outputs are logged every log_period_s.
+// Field tests (field.enabled, sim/field.h): the tractor drives on the steered angle, the
+// GNSS/INS receiver and - with a path - the path tracker join channel 1, the tracker replacing
+// the test-signal source.
 #pragma once
 
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -22,6 +26,7 @@
 #include "ecu/pved_node.h"
 #include "ecu/steering_ecu.h"
 #include "plant/steering_plant.h"
+#include "sim/field.h"
 #include "sim/target_profile.h"
 
 namespace ehsteer::sim {
@@ -29,8 +34,9 @@ namespace ehsteer::sim {
 enum class SteeringSystem { kEhpv, kEps };
 /// kNone: the steering cylinder alone. kHil: the HIL load cylinder in series (its seals always,
 /// its orifice load when an orifice or a peak load is given). kCoulomb: the tractor's steering
-/// resistance, a dry force measured at the cylinder.
-enum class LoadKind { kNone, kHil, kCoulomb };
+/// resistance, a dry force measured at the cylinder. kField: the tractor's steering resistance
+/// at its travel speed (SYSTEM.md 4.4), varied by ground roughness (sim/field.h).
+enum class LoadKind { kNone, kHil, kCoulomb, kField };
 
 struct LoadConfig {
   LoadKind kind = LoadKind::kNone;
@@ -50,7 +56,8 @@ struct SimConfig {
   ecu::PvedNodeConfig pved;
   ecu::EpsNodeConfig eps;
   TargetProfile target;
-  double duration_s = 10.0;
+  FieldConfig field;
+  double duration_s = 10.0;  ///< with a path: the longest the run may take (it ends at the path's end)
   double plant_step_s = 2e-4;  ///< 5 kHz: stable and converged (docs/plant.md, Integration)
   double log_period_s = 0.01;
   double initial_angle_deg = 0.0;
@@ -66,7 +73,10 @@ struct SimConfig {
 struct SimSeries {
   std::vector<double> t_s, target_deg, measured_deg, angle_deg, setpoint, spool, p_a_bar, p_b_bar,
       p_pump_bar, load_n, ehpv_flow_lpm, column_deg, deflection_deg, motor_torque_nm;
-  void Reserve(std::size_t n);
+  /// Field tests only (empty otherwise): the rear-axle centre's true track in the local frame,
+  /// its yaw, and the path tracker's own estimate of its lateral deviation (from the bus).
+  std::vector<double> x_m, y_m, yaw_deg, tracker_lateral_m;
+  void Reserve(std::size_t n, bool field);
 };
 
 struct SimResult {
@@ -79,6 +89,13 @@ struct SimResult {
   std::uint64_t valve_commands = 0;
   std::string final_ecu_state;
   double hil_orifice_area_mm2 = 0.0;  ///< the orifice used (found or given)
+  // Field tests
+  bool path_completed = false;
+  double duration_s = 0.0;  ///< simulated time actually run
+  double distance_m = 0.0;  ///< travelled by the rear-axle centre
+  std::uint64_t gnss_fixes = 0;
+  std::uint64_t gnss_float_fixes = 0;
+  std::uint64_t tracker_updates = 0;
   double wall_time_s = 0.0;
 };
 
@@ -100,8 +117,18 @@ class HilRig {
   const ecu::PvedNode& pved() const { return pved_; }
   const ecu::EpsNode& eps() const { return eps_; }
   const plant::SteeringPlant& plant() const { return plant_; }
+  const vehicle::Tractor* tractor() const { return tractor_.get(); }
+  const ecu::GnssNode* gnss() const { return gnss_.get(); }
+  const ecu::PathTrackerNode* tracker() const { return tracker_.get(); }
+  /// The target the steering ECU is being sent now [deg].
+  double TargetDeg(TimeNs now) const;
+  /// Field test with a path: the tracker has reached its end.
+  bool Finished() const;
+  double distance_m() const { return distance_m_; }
 
  private:
+  void ServiceField(TimeNs now);
+
   SimConfig config_;
   bool ehpv_;
   can::VirtualBusPort target_port_, eps_port_, pved_port_, sensor_port_;
@@ -115,6 +142,16 @@ class HilRig {
   double orifice_m2_ = 0.0;
   TimeNs dt_ns_;
   TimeNs ecu_phase_ns_;
+  // Field tests
+  std::unique_ptr<can::VirtualBusPort> gnss_port_, tracker_port_;
+  std::unique_ptr<vehicle::Tractor> tractor_;
+  std::unique_ptr<ecu::GnssNode> gnss_;
+  std::unique_ptr<ecu::PathTrackerNode> tracker_;
+  TimeNs last_field_ = -1;
+  double distance_m_ = 0.0;
+  double load_factor_ = 0.0;  ///< ground-roughness variation of the steering load (Gauss-Markov)
+  std::mt19937 load_rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
 };
 
 /// Bus parameters of the thesis's channel 1 (500 kbit/s) or 2 (250 kbit/s).

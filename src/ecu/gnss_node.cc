@@ -1,0 +1,124 @@
+#include "ecu/gnss_node.h"
+
+#include <cmath>
+
+#include "can/messages.h"
+#include "common/error.h"
+
+namespace ehsteer::ecu {
+
+void GnssNodeConfig::Validate() const {
+  gnss.Validate();
+  ins.Validate();
+  RequireInRange("gnss.publish_period_s", ToSeconds(publish_period_ns), 0.01, 1.0);
+  RequireInRange("gnss.speed_noise_std_mps", speed_noise_std_mps, 0.0, 1.0);
+  if (gnss.latency_s + gnss.period_s >= 0.9 * 1e-3 * static_cast<double>(GnssNode::kHistoryMs)) {
+    ThrowConfigError("gnss.latency_s", fmt::format("{}", gnss.latency_s),
+                     fmt::format("latency + period must stay below {} s for dead reckoning",
+                                 0.9e-3 * static_cast<double>(GnssNode::kHistoryMs)));
+  }
+}
+
+GnssNode::GnssNode(const GnssNodeConfig& config, const vehicle::LocalFrame& frame,
+                   can::CanPort& channel1)
+    : config_(config),
+      frame_(frame),
+      ch1_(&channel1),
+      claim_(config.name, config.address, channel1),
+      receiver_(config.gnss, frame),
+      ins_(config.ins),
+      rng_(config.gnss.seed * 7919u + 17u) {
+  config_.Validate();
+}
+
+vehicle::Enu GnssNode::DeadReckoned() const {
+  vehicle::Enu p = fix_.position;
+  if (config_.dead_reckoning) {
+    p.east_m += odometer_.east_m - odometer_at_fix_.east_m;
+    p.north_m += odometer_.north_m - odometer_at_fix_.north_m;
+  }
+  return p;
+}
+
+void GnssNode::Tick(TimeNs now, const GnssTruth& truth) {
+  if (!started_) {
+    started_ = true;
+    claim_.Start(now);
+  }
+  can::Frame f;
+  TimeNs ts = 0;
+  while (ch1_->Receive(f, ts)) claim_.OnFrame(f, ts);
+  claim_.Tick(now);
+
+  // Sensors: INS every 10 ms, Doppler speed with the INS, fixes at 5 Hz with latency.
+  if (ins_.Step({truth.yaw_rad, truth.yaw_rate_rad_s}, now)) {
+    speed_meas_mps_ = std::max(0.0, truth.speed_mps + config_.speed_noise_std_mps * normal_(rng_));
+  }
+  // Odometer: displacement along the INS heading at the measured speed.
+  if (last_tick_ >= 0 && now > last_tick_) {
+    const double dt = ToSeconds(now - last_tick_);
+    const double h = ins_.sample().heading_rad;
+    odometer_.east_m += speed_meas_mps_ * dt * std::cos(h);
+    odometer_.north_m += speed_meas_mps_ * dt * std::sin(h);
+  }
+  last_tick_ = now;
+  odometer_.t = now;
+  history_[(history_head_ + history_count_) % kHistoryMs] = odometer_;
+  if (history_count_ < kHistoryMs) {
+    ++history_count_;
+  } else {
+    history_head_ = (history_head_ + 1) % kHistoryMs;
+  }
+  for (const auto& fix : receiver_.Step({truth.antenna, truth.rtk_available}, now)) {
+    fix_ = fix;
+    have_fix_ = true;
+    ++stats_.fixes;
+    if (fix.fix == vehicle::FixType::kRtkFloat) ++stats_.float_fixes;
+    // The odometer reading at the fix's measurement instant (the newest sample not after it).
+    odometer_at_fix_ = history_[history_head_];
+    for (std::size_t i = 0; i < history_count_; ++i) {
+      const DrSample& s = history_[(history_head_ + i) % kHistoryMs];
+      if (s.t > fix.measured_at) break;
+      odometer_at_fix_ = s;
+    }
+  }
+  if (now >= next_publish_ && claim_.CanSend(now)) {
+    next_publish_ = now + config_.publish_period_ns;
+    Publish(now, truth);
+  }
+}
+
+void GnssNode::Publish(TimeNs now, const GnssTruth& truth) {
+  (void)truth;
+  const std::uint8_t sa = claim_.address();
+  const std::uint8_t sid = sid_;
+  sid_ = static_cast<std::uint8_t>((sid_ + 1) % 253);  // 253..255 are reserved / NA
+  const double yaw = ins_.sample().heading_rad;
+  auto send = [&](const can::Frame& frame) {
+    if (ch1_->Send(frame, now)) ++stats_.frames_sent;
+  };
+  if (have_fix_) {
+    const vehicle::Enu p = DeadReckoned();
+    const vehicle::Geodetic g = frame_.Reverse(p);
+    send(can::Encode(can::GnssPositionRapidUpdate{g.lat_deg, g.lon_deg}, sa));
+    stats_.published = p;
+  }
+  can::VesselHeading heading;
+  heading.sid = sid;
+  heading.yaw_rad = yaw;
+  heading.reference = can::HeadingReference::kTrue;
+  send(can::Encode(heading, sa));
+  stats_.published_yaw_rad = yaw;
+  can::Speed speed;
+  speed.sid = sid;
+  speed.ground_speed_mps = speed_meas_mps_;
+  send(can::Encode(speed, sa));
+  can::Attitude att;
+  att.sid = sid;
+  att.yaw_rad = yaw;
+  att.pitch_rad = 0.0;  // flat field: no pitch or roll model (docs/vehicle.md)
+  att.roll_rad = 0.0;
+  send(can::Encode(att, sa));
+}
+
+}  // namespace ehsteer::ecu

@@ -1,0 +1,66 @@
+// The field tests (SYSTEM.md 10, issue 4): the steering twin on a driving tractor.
+//
+// With FieldConfig::enabled the closed loop of hil_simulation.h gains, every millisecond:
+//   tractor  : vehicle::Tractor (kinematic bicycle, seeded slip and yaw roughness) driven by the
+//              plant's steered-wheel angle at speed_kmh;
+//   GNSS/INS : ecu::GnssNode on channel 1 (129025, 127250, 128259, 127257) fed the tractor's
+//              true antenna pose; RTK may drop to float during an outage window;
+//   tracker  : ecu::PathTrackerNode on channel 1, when a path is given, replacing the test-signal
+//              source: it reads the GNSS frames and sends Target Angle (or Guidance System
+//              Command) to the steering ECU; the run ends when it reaches the path's end;
+//   load     : LoadKind::kField - the steering resistance measured on the field at this speed
+//              (SYSTEM.md 4.4, vehicle::SteeringLoadFromSpeed), varied by ground roughness
+//              (a seeded first-order Gauss-Markov factor, std load_variation_frac, correlation
+//              load_variation_correlation_s: project choices for a sandy-loam field).
+// The local ENU frame is tangent at (origin_lat_deg, origin_lon_deg, origin_height_m).
+#pragma once
+
+#include <string>
+
+#include "ecu/gnss_node.h"
+#include "ecu/path_tracker_node.h"
+#include "guidance/path.h"
+#include "vehicle/tractor.h"
+
+namespace ehsteer::sim {
+
+enum class PathKind { kNone, kTest1, kTest2, kFile };
+
+struct PathSpec {
+  PathKind kind = PathKind::kNone;
+  guidance::Test1PathParams test1;
+  guidance::Test2PathParams test2;
+  std::string file;              ///< CSV or GeoJSON (docs/guidance.md, Path files)
+  double corner_radius_m = 0.0;  ///< file polylines: corners rounded to this radius
+};
+
+struct FieldConfig {
+  bool enabled = false;
+  double speed_kmh = 2.0;
+  vehicle::TractorParams tractor;
+  ecu::GnssNodeConfig gnss;
+  ecu::PathTrackerConfig tracker;
+  PathSpec path;
+  /// Local frame origin: the thesis's test field (Seoul, project choice: SYSTEM.md gives no
+  /// coordinates).
+  double origin_lat_deg = 37.54;
+  double origin_lon_deg = 127.08;
+  double origin_height_m = 40.0;
+  /// Start pose relative to the path's start (left positive); without a path, the origin.
+  double initial_lateral_m = 0.0;
+  double initial_heading_deg = 0.0;
+  double rtk_outage_start_s = -1.0;  ///< < 0: no outage
+  double rtk_outage_duration_s = 0.0;
+  double load_variation_frac = 0.1;
+  double load_variation_correlation_s = 0.5;
+  unsigned load_seed = 1;
+
+  double speed_mps() const { return speed_kmh / 3.6; }
+  vehicle::LocalFrame Frame() const { return {origin_lat_deg, origin_lon_deg, origin_height_m}; }
+  void Validate() const;
+};
+
+/// The reference path of a FieldConfig (empty for PathKind::kNone). Throws ConfigError.
+guidance::Path BuildPath(const FieldConfig& field);
+
+}  // namespace ehsteer::sim
