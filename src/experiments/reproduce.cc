@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -21,9 +23,79 @@ namespace {
 
 const std::vector<std::string> kColumns = {
     "rms_angle_error_deg", "first_motion_s", "settle_s", "steady_state_error_pct", "lag_s",
-    "max_stall_after_reversal_s", "peak_load_n"};
+    "max_stall_after_reversal_s", "peak_load_n", "rms_tracking_error_straight_m",
+    "rms_tracking_error_curve_m"};
 const std::vector<std::string> kShort = {"rms_err", "first_mv", "settle", "sse_%", "lag",
-                                         "max_stall", "peak_N"};
+                                         "max_stall", "peak_N", "trk_str_m", "trk_crv_m"};
+
+// One field test run with both steering systems: "<test>-eps" and "<test>-ehpv".
+struct FieldPair {
+  std::string test;
+  nlohmann::json eps, ehpv;            // metrics (means)
+  nlohmann::json eps_sd, ehpv_sd;      // metrics_spread
+};
+
+double Num(const nlohmann::json& v, double k = 1.0) {
+  return v.is_number() ? k * v.get<double>() : std::numeric_limits<double>::quiet_NaN();
+}
+
+std::string PlusMinus(const nlohmann::json& m, const nlohmann::json& sd, const std::string& key, double k,
+                      const char* unit) {
+  if (!m[key].is_number()) return "-";
+  std::string out = fmt::format("{:.3g}", k * m[key].get<double>());
+  if (sd.is_object() && sd[key].is_number()) out += fmt::format(" +- {:.2g}", k * sd[key].get<double>());
+  return out + " " + unit;
+}
+
+// The thesis's comparison (SYSTEM.md 10): bar charts of the RMS errors, EPS versus EHPV.
+ReportEntry CompareSystems(const std::vector<FieldPair>& pairs, const std::string& out_dir, std::ostream& table) {
+  namespace fs = std::filesystem;
+  ReportEntry e;
+  e.name = "EPS versus EHPV on the field (means of the repetitions)";
+  std::vector<std::string> angle_labels, track_labels;
+  std::vector<std::vector<double>> angle_values, track_values;
+  for (const auto& p : pairs) {
+    angle_labels.push_back(p.test);
+    angle_values.push_back({Num(p.eps["rms_angle_error_deg"]), Num(p.ehpv["rms_angle_error_deg"])});
+    for (const auto& [key, what] : {std::pair<std::string, std::string>{"rms_tracking_error_straight_m", "straights"},
+                                    {"rms_tracking_error_curve_m", "curves"}}) {
+      if (!p.eps[key].is_number() && !p.ehpv[key].is_number()) continue;
+      track_labels.push_back(p.test + " " + what);
+      track_values.push_back({Num(p.eps[key], 100.0), Num(p.ehpv[key], 100.0)});
+    }
+    e.notes += fmt::format("{}: steered-angle RMS EPS {}, EHPV {}", p.test,
+                           PlusMinus(p.eps, p.eps_sd, "rms_angle_error_deg", 1.0, "deg"),
+                           PlusMinus(p.ehpv, p.ehpv_sd, "rms_angle_error_deg", 1.0, "deg"));
+    if (p.eps["rms_tracking_error_straight_m"].is_number()) {
+      e.notes += fmt::format("; tracking RMS straights EPS {}, EHPV {}",
+                             PlusMinus(p.eps, p.eps_sd, "rms_tracking_error_straight_m", 100.0, "cm"),
+                             PlusMinus(p.ehpv, p.ehpv_sd, "rms_tracking_error_straight_m", 100.0, "cm"));
+    }
+    if (p.eps["rms_tracking_error_curve_m"].is_number()) {
+      e.notes += fmt::format("; curves EPS {}, EHPV {}",
+                             PlusMinus(p.eps, p.eps_sd, "rms_tracking_error_curve_m", 100.0, "cm"),
+                             PlusMinus(p.ehpv, p.ehpv_sd, "rms_tracking_error_curve_m", 100.0, "cm"));
+    }
+    e.notes += "\n";
+  }
+  const std::vector<std::string> series = {"EPS", "EHPV"};
+  const std::string angle_plot = (fs::path(out_dir) / "field-rms-angle.svg").string();
+  const std::string track_plot = (fs::path(out_dir) / "field-rms-tracking.svg").string();
+  try {
+    RenderBarChart("RMS steered-angle error on the field", "RMS error (deg)", angle_labels, series,
+                   angle_values, angle_plot);
+    e.plots.push_back(fs::path(angle_plot).filename().string());
+    if (!track_labels.empty()) {
+      RenderBarChart("RMS tracking error (SYSTEM.md 10)", "RMS error (cm)", track_labels, series,
+                     track_values, track_plot);
+      e.plots.push_back(fs::path(track_plot).filename().string());
+    }
+  } catch (const std::exception& ex) {
+    e.notes += std::string("plot not drawn: ") + ex.what() + "\n";
+  }
+  table << "EPS versus EHPV (mean +- standard deviation over the repetitions):\n" << e.notes;
+  return e;
+}
 
 std::string Cell(const nlohmann::json& v) {
   if (v.is_null()) return "-";
@@ -93,6 +165,7 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
   fs::create_directories(opt.out_dir);
   const auto start = std::chrono::steady_clock::now();
   std::vector<ReportEntry> entries;
+  std::vector<FieldPair> pairs;
   int failed = 0;
   table << fmt::format("{:<28}", "scenario");
   for (const auto& c : kShort) table << fmt::format(" {:>9}", c);
@@ -114,7 +187,20 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
       e.name = sc.sim.name;
       e.scenario_path = sc.path;
       e.metrics = m;
-      if (!out.plot_path.empty()) e.plots.push_back(fs::path(out.plot_path).filename().string());
+      for (const auto& plot : out.plots) e.plots.push_back(fs::path(plot).filename().string());
+      if (sc.sim.field.enabled) {
+        const std::string& n = sc.sim.name;
+        const bool eps = n.size() > 4 && n.ends_with("-eps");
+        const bool ehpv = n.size() > 5 && n.ends_with("-ehpv");
+        if (eps || ehpv) {
+          const std::string test = n.substr(0, n.size() - (eps ? 4 : 5));
+          auto it = std::find_if(pairs.begin(), pairs.end(), [&](const FieldPair& p) { return p.test == test; });
+          if (it == pairs.end()) it = pairs.insert(pairs.end(), FieldPair{test, nullptr, nullptr, nullptr, nullptr});
+          (eps ? it->eps : it->ehpv) = m;
+          (eps ? it->eps_sd : it->ehpv_sd) = out.doc["metrics_spread"];
+        }
+      }
+      if (sc.repetitions > 1) e.notes += fmt::format("\n{} repetitions: the table shows their mean", sc.repetitions);
       e.notes = sc.description + fmt::format("\ntau_DT = {} ({})", Cell(out.doc["config"]["tau_dt_s"]),
                                              out.doc["config"]["tau_dt_source"].get<std::string>());
       if (!out.plot_error.empty()) e.notes += "\nplot not drawn: " + out.plot_error;
@@ -126,6 +212,8 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
       if (opt.progress) std::cerr << " failed\n";
     }
   }
+  std::erase_if(pairs, [](const FieldPair& p) { return p.eps.is_null() || p.ehpv.is_null(); });
+  if (!pairs.empty()) entries.push_back(CompareSystems(pairs, opt.out_dir, table));
   std::string valve_plot;
   if (opt.progress) std::cerr << "valve identification at 9.5, 14.5, 19.3 L/min ...\n";
   ReportEntry valve;
@@ -137,7 +225,7 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::string report = (fs::path(opt.out_dir) / "index.html").string();
-  WriteHtmlReport(report, "ehsteer: the thesis's rig tests on the digital twin", entries, kColumns,
+  WriteHtmlReport(report, "ehsteer: the thesis's rig and field tests on the digital twin", entries, kColumns,
                   fmt::format("<p>{} scenarios from <code>{}</code>, run in {:.2f} s. Every figure "
                               "comes from the twin's physics and the calibration data of "
                               "SYSTEM.md; the thesis's result tables were not used.</p>",
