@@ -69,9 +69,31 @@ double VirtualBusFramesPerS() {
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
   return received == kFrames ? kFrames / s : -1.0;
 }
+// A field day in miniature: the Test 1 pattern (three rows, two 5 m U-turns) with rows long
+// enough to take `simulated_s` at 2 km/h, EHPV with the full controller, field load and
+// disturbances, GNSS/INS and the chained-form tracker on the bus.
+sim::SimConfig FieldBenchConfig(double simulated_s) {
+  sim::SimConfig c;
+  c.name = "bench-field-test1";
+  c.system = sim::SteeringSystem::kEhpv;
+  c.pump_flow_lpm = 21.1;
+  c.ecu.controller.dead_time_enabled = true;
+  c.ecu.controller.dead_band_enabled = true;
+  c.ecu.controller.static_friction_enabled = true;
+  c.load.kind = sim::LoadKind::kField;
+  auto& f = c.field;
+  f.enabled = true;
+  f.speed_kmh = 2.0;
+  f.tractor.disturbances_enabled = true;
+  f.path.kind = sim::PathKind::kTest1;
+  const double turns_m = 2.0 * std::acos(-1.0) * f.path.test1.turn_radius_m;
+  f.path.test1.line_length_m = std::max(10.0, (simulated_s * f.speed_mps() - turns_m) / 3.0);
+  c.duration_s = simulated_s * 1.2;  // the run ends at the path's end
+  return c;
+}
 }  // namespace
 
-nlohmann::json RunBenchmarks(double simulated_s) {
+nlohmann::json RunBenchmarks(double simulated_s, double field_s) {
   sim::SimConfig c;
   c.name = "bench-hil-sine";
   c.load.kind = sim::LoadKind::kHil;
@@ -85,7 +107,15 @@ nlohmann::json RunBenchmarks(double simulated_s) {
   j["controller_step_ns"] = ControllerStepNs();
   j["codec_messages_per_s"] = CodecRoundTripsPerS();
   j["virtual_bus_frames_per_s"] = VirtualBusFramesPerS();
-  j["targets"] = {{"realtime_factor_min", 2000}, {"controller_step_ns_max", 200}};
+  if (field_s > 0.0) {
+    const auto fr = sim::RunSimulation(FieldBenchConfig(field_s));
+    j["field_realtime_factor"] = fr.duration_s / fr.wall_time_s;
+    j["field_simulated_s"] = fr.duration_s;
+    j["field_wall_s"] = fr.wall_time_s;
+    j["field_path_completed"] = fr.path_completed;
+    j["field_hour_wall_s"] = 3600.0 * fr.wall_time_s / fr.duration_s;
+  }
+  j["targets"] = {{"realtime_factor_min", 2000}, {"controller_step_ns_max", 200}, {"field_hour_wall_s_max", 10}};
   return j;
 }
 

@@ -4,7 +4,7 @@
 //   ehsteer identify valve --flow-lpm F [--out DIR] [--scenario FILE]
 //   ehsteer identify deadtime [--scenario FILE] [--set key=value]...
 //   ehsteer keys [FILE]
-//   ehsteer bench [--json] [--seconds S]
+//   ehsteer bench [--json] [--seconds S] [--field-seconds S]
 //   ehsteer ecu|plant --config FILE --can1 SPEC --can2 SPEC [--duration S] [--sched-fifo] ...
 //   ehsteer can decode FILE [--limit N]
 //   ehsteer can replay FILE [--speed X | --fast] --to TRANSPORT [--interface NAME]
@@ -197,6 +197,9 @@ int main(int argc, char** argv) {
   auto* bench = app.add_subcommand("bench", "measure realtime_factor and controller_step_ns");
   bench->add_flag("--json", json, "print one JSON object");
   bench->add_option("--seconds", bench_s, "simulated seconds of the HIL sine loop (default 120)");
+  double bench_field_s = 3600.0;
+  bench->add_option("--field-seconds", bench_field_s,
+                    "simulated seconds of the path-tracking field run (default 3600; 0 skips it)");
 
   ehsteer::apps::CanCommands can_commands(app);
 
@@ -236,7 +239,11 @@ int main(int argc, char** argv) {
     if (*plant_cmd) return ehsteer::apps::RunPlantProcess(proc, std::cout);
     if (*bench) {
       RequireInRange("--seconds", bench_s, 1.0, 36000.0);
-      const auto j = ehsteer::apps::RunBenchmarks(bench_s);
+      RequireInRange("--field-seconds", bench_field_s, 0.0, 36000.0);
+      if (bench_field_s > 0.0 && bench_field_s < 60.0) {
+        ThrowConfigError("--field-seconds", fmt::format("{}", bench_field_s), "must be 0 (skip) or at least 60");
+      }
+      const auto j = ehsteer::apps::RunBenchmarks(bench_s, bench_field_s);
       if (json) {
         std::cout << j.dump() << std::endl;
       } else {
@@ -245,6 +252,13 @@ int main(int argc, char** argv) {
         std::cout << fmt::format("controller_step_ns  {:.1f}  (target <= 200)\n", j["controller_step_ns"].get<double>());
         std::cout << fmt::format("codec_messages_per_s      {:.3g}\n", j["codec_messages_per_s"].get<double>());
         std::cout << fmt::format("virtual_bus_frames_per_s  {:.3g}\n", j["virtual_bus_frames_per_s"].get<double>());
+        if (j.contains("field_realtime_factor")) {
+          std::cout << fmt::format("field_realtime_factor     {:.0f}  (path tracking, {:.0f} s simulated in {:.3f} s{})\n",
+                                   j["field_realtime_factor"].get<double>(), j["field_simulated_s"].get<double>(),
+                                   j["field_wall_s"].get<double>(),
+                                   j["field_path_completed"].get<bool>() ? "" : ", path NOT completed");
+          std::cout << fmt::format("field_hour_wall_s         {:.2f}  (target < 10)\n", j["field_hour_wall_s"].get<double>());
+        }
       }
       return 0;
     }

@@ -35,9 +35,9 @@ check "identify valve writes the curve" "[ -s $out/valve-19.3lpm.csv ] && [ -s $
 "$EHSTEER" identify deadtime --json > "$out/dt.json"; rc=$?
 check "identify deadtime prints a dead time" "[ $rc -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$out/dt.json\")); assert 0.05 < d[\"dead_time_s\"] < 0.5'"
 
-"$EHSTEER" bench --json --seconds 5 > "$out/bench.json"; rc=$?
+"$EHSTEER" bench --json --seconds 5 --field-seconds 60 > "$out/bench.json"; rc=$?
 check "bench --json prints realtime_factor and controller_step_ns" \
-  "[ $rc -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$out/bench.json\")); assert d[\"realtime_factor\"] > 0 and d[\"controller_step_ns\"] > 0'"
+  "[ $rc -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$out/bench.json\")); assert d[\"realtime_factor\"] > 0 and d[\"controller_step_ns\"] > 0 and d[\"field_realtime_factor\"] > 0 and d[\"field_path_completed\"]'"
 
 "$EHSTEER" reproduce --out "$out/rep" > "$out/rep.txt" 2> "$out/rep.err"; rc=$?
 check "reproduce runs every thesis scenario" "[ $rc -eq 0 ] && [ \$(grep -c '^hil-sine\|^step-' $out/rep.txt) -eq \$(ls scenarios/thesis/*.toml | wc -l) ]"
