@@ -306,6 +306,7 @@ class Registry {
     Number("gnss.rtk_vertical_std_m", &g.gnss.rtk_vertical_std_m);
     Number("gnss.float_horizontal_std_m", &g.gnss.float_horizontal_std_m);
     Number("gnss.float_vertical_std_m", &g.gnss.float_vertical_std_m);
+    Number("gnss.float_correlation_s", &g.gnss.float_correlation_s);
     Seed("gnss.seed", &g.gnss.seed);
     Seconds("gnss.publish_period_s", &g.publish_period_ns);
     Bool("gnss.dead_reckoning", &g.dead_reckoning);
@@ -314,6 +315,7 @@ class Registry {
     Number("ins.gyro_bias_deg_h", &g.ins.gyro_bias_deg_h);
     Number("ins.angle_random_walk_deg_rt_h", &g.ins.angle_random_walk_deg_rt_h);
     Number("ins.heading_noise_std_deg", &g.ins.heading_noise_std_deg);
+    Number("ins.gnss_aiding_time_constant_s", &g.ins.gnss_aiding_time_constant_s);
     Seed("ins.seed", &g.ins.seed);
     auto& ps = f.path;
     Enum("path.kind", &ps.kind,

@@ -29,6 +29,7 @@ void GnssParams::Validate() const {
   RequireNonNegative("gnss.rtk_vertical_std_m", rtk_vertical_std_m);
   RequireNonNegative("gnss.float_horizontal_std_m", float_horizontal_std_m);
   RequireNonNegative("gnss.float_vertical_std_m", float_vertical_std_m);
+  RequireInRange("gnss.float_correlation_s", float_correlation_s, 1e-3, 1e6);
 }
 
 GnssReceiver::GnssReceiver(const GnssParams& params, const LocalFrame& frame)
@@ -50,9 +51,23 @@ std::span<const GnssFix> GnssReceiver::Step(const GnssInputs& in, TimeNs now) {
       GnssFix& f = queue_[(head_ + count_) % kQueueCapacity];
       f.measured_at = next_measure_;
       f.delivered_at = next_measure_ + latency_ns_;
-      f.position.east_m = p.east_m + sh * normal_(rng_);
-      f.position.north_m = p.north_m + sh * normal_(rng_);
-      f.position.up_m = p.up_m + sv * normal_(rng_);
+      if (in.rtk_available) {
+        in_float_ = false;
+        f.position.east_m = p.east_m + sh * normal_(rng_);
+        f.position.north_m = p.north_m + sh * normal_(rng_);
+        f.position.up_m = p.up_m + sv * normal_(rng_);
+      } else {
+        // z_{k+1} = a z_k + sigma sqrt(1 - a^2) n_k; a fresh stationary draw on losing RTK.
+        const double a = in_float_ ? std::exp(-params_.period_s / params_.float_correlation_s) : 0.0;
+        const double g = std::sqrt(1.0 - a * a);
+        float_offset_.east_m = a * float_offset_.east_m + sh * g * normal_(rng_);
+        float_offset_.north_m = a * float_offset_.north_m + sh * g * normal_(rng_);
+        float_offset_.up_m = a * float_offset_.up_m + sv * g * normal_(rng_);
+        in_float_ = true;
+        f.position.east_m = p.east_m + float_offset_.east_m;
+        f.position.north_m = p.north_m + float_offset_.north_m;
+        f.position.up_m = p.up_m + float_offset_.up_m;
+      }
       f.geodetic = frame_.Reverse(f.position);
       f.fix = in.rtk_available ? FixType::kRtkFixed : FixType::kRtkFloat;
       f.horizontal_std_m = sh;
@@ -74,6 +89,11 @@ void InsParams::Validate() const {
   RequireFinite("ins.gyro_bias_deg_h", gyro_bias_deg_h);
   RequireNonNegative("ins.angle_random_walk_deg_rt_h", angle_random_walk_deg_rt_h);
   RequireNonNegative("ins.heading_noise_std_deg", heading_noise_std_deg);
+  RequireInRange("ins.gnss_aiding_time_constant_s", gnss_aiding_time_constant_s, 0.0, 1e6);
+  if (gnss_aiding_time_constant_s > 0.0 && gnss_aiding_time_constant_s < period_s) {
+    ThrowConfigError("ins.gnss_aiding_time_constant_s", fmt::format("{}", gnss_aiding_time_constant_s),
+                     "must be 0 (no aiding) or at least ins.period_s");
+  }
 }
 
 InsHeading::InsHeading(const InsParams& params) : params_(params), rng_(params.seed) {
@@ -90,7 +110,10 @@ bool InsHeading::Step(const InsInputs& in, TimeNs now) {
   double rate_noise = 0.0;
   while (next_sample_ <= now) {
     const double n = normal_(rng_);
-    heading_error_rad_ += bias_rad_s * dt + arw_rad_rt_s * std::sqrt(dt) * n;
+    const double pull = params_.gnss_aiding_time_constant_s > 0.0
+                            ? heading_error_rad_ * dt / params_.gnss_aiding_time_constant_s
+                            : 0.0;
+    heading_error_rad_ += bias_rad_s * dt - pull + arw_rad_rt_s * std::sqrt(dt) * n;
     rate_noise = arw_rad_rt_s / std::sqrt(dt) * n;
     sample_.measured_at = next_sample_;
     next_sample_ += period_ns_;

@@ -3,19 +3,20 @@
 // GnssReceiver - RTK position of the antenna at 5 Hz.
 //   Input : true antenna position in the local ENU frame [m], whether RTK fix is available, time.
 //   Output: fixes, each measured at t_k = k * period and delivered at t_k + latency_s:
-//             p_meas = p_true(t_k) + n,  n ~ N(0, sigma) per axis (seeded),
-//             sigma = rtk_horizontal_std_m / rtk_vertical_std_m with RTK fix,
-//                     float_horizontal_std_m / float_vertical_std_m without (RTK float).
+//             RTK fixed: p_meas = p_true(t_k) + n,  n ~ N(0, sigma_rtk) per axis (seeded);
+//             RTK float: p_meas = p_true(t_k) + o_k, o a Gauss-Markov offset per axis with std
+//             sigma_float and correlation float_correlation_s (drawn afresh on losing RTK).
 //           The geodetic position (WGS84) is filled through the LocalFrame.
 //   Pending fixes wait in a fixed-capacity queue; Step returns a span over the fixes delivered
 //   in that call (valid until the next Step). No allocation per step.
 // InsHeading - heading from the fibre-optic gyro at 100 Hz.
 //   Input : true yaw [rad] and yaw rate [rad/s], time.
-//   Output: heading = wrap(yaw + e + w_h),  e_dot = b + w_arw  (integrated bias and angle random
-//           walk: e_{k+1} = e_k + b dt + ARW sqrt(dt) n_k),  w_h ~ N(0, heading_noise_std_rad);
+//   Output: heading = wrap(yaw + e + w_h),  e_dot = b - e/T + w_arw  (integrated bias and angle
+//           random walk, pulled back by the GNSS aiding with time constant T:
+//           e_{k+1} = e_k (1 - dt/T) + b dt + ARW sqrt(dt) n_k),  w_h ~ N(0, heading_noise_std_rad);
 //           yaw rate = r + b + ARW / sqrt(dt) n_k.
 //   The bias is the SPAN-CPT datasheet's 20 deg/h; the GNSS/INS filter that bounds e on the
-//   real receiver is not modelled (ResetHeadingError stands in for a realignment).
+//   real receiver is stood in for by the first-order aiding term (T = 0 turns it off).
 // Equations and parameter sources: docs/vehicle.md.
 #pragma once
 
@@ -38,6 +39,10 @@ struct GnssParams {
   double rtk_vertical_std_m = 0.02;     ///< project choice: vertical about 1.5x horizontal
   double float_horizontal_std_m = 0.3;  ///< RTK float (project choice in the 0.2-0.5 m range)
   double float_vertical_std_m = 0.5;
+  /// RTK-float error is not white: it wanders slowly. Modelled as a first-order Gauss-Markov
+  /// offset per axis with the float std above and this correlation time (project choice); it
+  /// is drawn afresh when the fix drops to float, and vanishes when RTK returns.
+  double float_correlation_s = 60.0;
   unsigned seed = 1;
   void Validate() const;
 };
@@ -79,6 +84,8 @@ class GnssReceiver {
   std::size_t head_ = 0;
   std::size_t count_ = 0;
   std::array<GnssFix, kQueueCapacity> delivered_{};
+  bool in_float_ = false;
+  Enu float_offset_;
 };
 
 struct InsParams {
@@ -86,6 +93,11 @@ struct InsParams {
   double gyro_bias_deg_h = 20.0;               ///< fibre-optic gyro bias (SYSTEM.md 2)
   double angle_random_walk_deg_rt_h = 0.0667;  ///< SPAN-CPT datasheet value (project choice)
   double heading_noise_std_deg = 0.01;         ///< output white noise (project choice)
+  /// The receiver's GNSS/INS filter keeps the gyro's drift bounded by comparing with the GNSS
+  /// track: modelled as a first-order pull of the drift towards zero, e_dot = b - e / T, with
+  /// T this time constant, so the drift settles at b T (20 deg/h x 10 s = 0.056 deg). 0: no
+  /// aiding, the free-running gyro (drift grows as b t). Project choice.
+  double gnss_aiding_time_constant_s = 10.0;
   unsigned seed = 1;
   void Validate() const;
 };

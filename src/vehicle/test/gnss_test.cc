@@ -79,6 +79,7 @@ TEST(GnssReceiverTest, RtkFixNoiseHasTheConfiguredStdWithASeed) {
 TEST(GnssReceiverTest, LosingRtkFixDegradesToFloatAccuracy) {
   GnssParams p;
   p.seed = 12;
+  p.float_correlation_s = 1e-3;  // white, so 400 s of fixes give a tight std estimate
   GnssReceiver rx(p, TestFrame());
   const GnssInputs in{{0.0, 0.0, 0.0}, false};
   const Collected c = RunReceiver(rx, in, 400 * kNsPerS);
@@ -86,6 +87,25 @@ TEST(GnssReceiverTest, LosingRtkFixDegradesToFloatAccuracy) {
               kStdRelTol * p.float_horizontal_std_m);
   EXPECT_EQ(c.fixes.back().fix, FixType::kRtkFloat);
   EXPECT_EQ(c.fixes.back().horizontal_std_m, p.float_horizontal_std_m);
+}
+
+TEST(GnssReceiverTest, FloatErrorWandersSlowlyWithItsCorrelationTime) {
+  GnssParams p;
+  p.seed = 13;
+  p.float_correlation_s = 20.0;
+  GnssReceiver rx(p, TestFrame());
+  const Collected c = RunReceiver(rx, GnssInputs{{0.0, 0.0, 0.0}, false}, 2000 * kNsPerS);
+  // Lag-one correlation of the east error: exp(-0.2 / 20) = 0.990; lag 100 (20 s): e^-1.
+  auto corr = [&](std::size_t lag) {
+    double sxy = 0.0, sxx = 0.0;
+    for (std::size_t i = 0; i + lag < c.fixes.size(); ++i) {
+      sxy += c.fixes[i].position.east_m * c.fixes[i + lag].position.east_m;
+      sxx += c.fixes[i].position.east_m * c.fixes[i].position.east_m;
+    }
+    return sxy / sxx;
+  };
+  EXPECT_NEAR(corr(1), std::exp(-0.2 / 20.0), 0.01);
+  EXPECT_NEAR(corr(100), std::exp(-1.0), 0.15);
 }
 
 TEST(GnssReceiverTest, GeodeticOutputMatchesTheEnuOutputThroughTheFrame) {
@@ -125,6 +145,7 @@ TEST(InsHeadingTest, SamplesAt100Hz) {
 TEST(InsHeadingTest, HeadingDriftsAtTheGyroBias) {
   InsParams p;
   p.seed = 5;
+  p.gnss_aiding_time_constant_s = 0.0;  // the free-running gyro
   InsHeading ins(p);
   const TimeNs duration = 600 * kNsPerS;  // 10 min: 20 deg/h gives 3.33 deg
   for (TimeNs t = 0; t <= duration; t += 10 * kNsPerMs) ins.Step({0.3, 0.0}, t);
@@ -141,6 +162,7 @@ TEST(InsHeadingTest, AngleRandomWalkGrowsWithTheSquareRootOfTime) {
   InsParams p;
   p.gyro_bias_deg_h = 0.0;
   p.angle_random_walk_deg_rt_h = 6.0;  // exaggerated so a short run shows it
+  p.gnss_aiding_time_constant_s = 0.0;
   constexpr int kRuns = 400;
   constexpr TimeNs kDuration = 100 * kNsPerS;
   double sum_sq = 0.0;
@@ -154,6 +176,16 @@ TEST(InsHeadingTest, AngleRandomWalkGrowsWithTheSquareRootOfTime) {
   const double expected_deg = 6.0 * std::sqrt(100.0 / 3600.0);
   constexpr double kArwRelTol = 0.12;
   EXPECT_NEAR(std::sqrt(sum_sq / kRuns), expected_deg, kArwRelTol * expected_deg);
+}
+
+TEST(InsHeadingTest, GnssAidingHoldsTheDriftAtBiasTimesTheTimeConstant) {
+  InsParams p;
+  p.seed = 6;
+  p.gnss_aiding_time_constant_s = 10.0;
+  InsHeading ins(p);
+  for (TimeNs t = 0; t <= 600 * kNsPerS; t += 10 * kNsPerMs) ins.Step({0.3, 0.0}, t);
+  // 20 deg/h x 10 s = 0.0556 deg (the ARW adds ~0.002 deg of scatter).
+  EXPECT_NEAR(RadToDeg(ins.sample().heading_error_rad), 20.0 / 3600.0 * 10.0, 0.01);
 }
 
 TEST(InsHeadingTest, RejectsANonFiniteBias) {

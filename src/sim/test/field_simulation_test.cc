@@ -1,0 +1,242 @@
+// The field tests end to end on the twin: tractor + GNSS/INS + path tracker + steering network.
+#include <cmath>
+#include <map>
+
+#include <gtest/gtest.h>
+
+#include "can/j1939.h"
+#include "common/error.h"
+#include "guidance/tracking_error.h"
+#include "sim/hil_simulation.h"
+#include "vehicle/tractor.h"
+
+namespace ehsteer::sim {
+namespace {
+
+SimConfig Field(SteeringSystem system, PathKind path, double speed_kmh) {
+  SimConfig c;
+  c.name = "field-test";
+  c.system = system;
+  c.pump_flow_lpm = speed_kmh < 3.0 ? 21.1 : 12.0;
+  c.ecu.controller.dead_time_enabled = true;
+  c.ecu.controller.tau_dt_s = 0.19;
+  c.ecu.controller.dead_band_enabled = true;
+  c.ecu.controller.static_friction_enabled = true;
+  c.load.kind = LoadKind::kField;
+  c.field.enabled = true;
+  c.field.speed_kmh = speed_kmh;
+  c.field.path.kind = path;
+  c.duration_s = 400.0;
+  return c;
+}
+
+guidance::TrackingErrorResult Tracking(const SimConfig& c, const SimResult& r, double t0 = 2.0) {
+  std::size_t i0 = 0;
+  while (i0 < r.series.t_s.size() && r.series.t_s[i0] < t0) ++i0;
+  const auto path = BuildPath(c.field);
+  return guidance::ComputeTrackingError(path, std::span<const double>(r.series.x_m).subspan(i0),
+                                        std::span<const double>(r.series.y_m).subspan(i0));
+}
+
+// Counts delivered frames per (channel, PGN or 11-bit id) and per source address.
+class Census : public can::FrameSink {
+ public:
+  void OnFrame(const can::Frame& f, TimeNs, int channel) override {
+    const std::uint32_t key = f.extended ? can::PgnOf(f.id) : f.id;
+    ++count[{channel, key}];
+    if (f.extended) source[key] = static_cast<int>(f.id & 0xFF);
+  }
+  int Count(int channel, std::uint32_t key) const {
+    const auto it = count.find({channel, key});
+    return it == count.end() ? 0 : it->second;
+  }
+  std::map<std::pair<int, std::uint32_t>, int> count;
+  std::map<std::uint32_t, int> source;
+};
+
+TEST(FieldSimulationTest, Test2DrivesTheLineToItsEndOverTheBus) {
+  auto c = Field(SteeringSystem::kEhpv, PathKind::kTest2, 5.5);
+  Census census;
+  c.sinks.push_back(&census);
+  const auto r = RunSimulation(c);
+  EXPECT_TRUE(r.path_completed);
+  // 100 m at 5.5 km/h = 65.5 s (the tracker stops 5 cm before the end).
+  EXPECT_NEAR(r.duration_s, 100.0 / (5.5 / 3.6), 1.0);
+  EXPECT_NEAR(r.distance_m, 100.0, 1.5);
+  EXPECT_EQ(r.malformed_frames, 0u);
+  // The receiver publishes its four PGNs at 10 Hz on channel 1, from 0x1D, none on channel 2.
+  for (std::uint32_t pgn : {129025u, 127250u, 128259u, 127257u}) {
+    EXPECT_NEAR(census.Count(1, pgn), 10.0 * r.duration_s, 10.0) << pgn;
+    EXPECT_EQ(census.Count(2, pgn), 0) << pgn;
+    EXPECT_EQ(census.source[pgn], 0x1D) << pgn;
+  }
+  EXPECT_NEAR(r.gnss_fixes, 5.0 * r.duration_s, 3.0);  // 5 Hz RTK fixes
+  EXPECT_NEAR(r.tracker_updates, 10.0 * r.duration_s, 10.0);  // one law step per position
+  EXPECT_NEAR(census.Count(1, 0x600), 100.0 * r.duration_s, 50.0);  // Target Angle at 100 Hz
+  const auto te = Tracking(c, r);
+  EXPECT_EQ(te.curve_samples, 0u);
+  EXPECT_GT(te.rms_straight_m, 0.002);  // GNSS noise and field disturbances: never perfect
+  EXPECT_LT(te.rms_straight_m, 0.15);
+}
+
+TEST(FieldSimulationTest, AnInitialOffsetIsRemovedWithinTheDistanceTheGainsSet) {
+  for (double kmh : {2.0, 5.5}) {
+    auto c = Field(SteeringSystem::kEhpv, PathKind::kTest2, kmh);
+    c.field.initial_lateral_m = 1.0;
+    const auto r = RunSimulation(c);
+    ASSERT_TRUE(r.path_completed) << kmh;
+    // Kp = 0.09 1/m2, Kd = 0.6 1/m: critically damped with w = 0.3 rad/m; the offset is below
+    // 10 % after about 13 m of path (speed-independent for the ideal law); the actuator's lag
+    // stretches it, more at speed. Check where |y| last exceeds 10 cm.
+    double last_far_x = 0.0;
+    for (std::size_t i = 0; i < r.series.x_m.size(); ++i) {
+      if (std::fabs(r.series.y_m[i]) > 0.1) last_far_x = r.series.x_m[i];
+    }
+    EXPECT_GT(last_far_x, 8.0) << kmh;
+    EXPECT_LT(last_far_x, 35.0) << kmh;
+    EXPECT_LT(std::fabs(r.series.y_m.back()), 0.15) << kmh;
+  }
+}
+
+TEST(FieldSimulationTest, TheFieldLoadFollowsTheSpeedTable) {
+  for (double kmh : {0.5, 2.0, 5.5}) {
+    auto c = Field(SteeringSystem::kEhpv, PathKind::kNone, kmh);
+    c.field.load_variation_frac = 0.0;
+    c.duration_s = 3.0;
+    const auto r = RunSimulation(c);
+    const double want = vehicle::SteeringLoadFromSpeed(kmh / 3.6);
+    EXPECT_NEAR(r.series.load_n.back(), want, 1e-6) << kmh;
+  }
+  // Ground roughness varies it, seeded: mean about the table value, std about 10 %.
+  auto c = Field(SteeringSystem::kEhpv, PathKind::kNone, 2.0);
+  c.duration_s = 60.0;
+  const auto r = RunSimulation(c);
+  double sum = 0.0, ss = 0.0;
+  for (double f : r.series.load_n) sum += f;
+  const double mean = sum / static_cast<double>(r.series.load_n.size());
+  for (double f : r.series.load_n) ss += (f - mean) * (f - mean);
+  const double sd = std::sqrt(ss / static_cast<double>(r.series.load_n.size()));
+  const double want = vehicle::SteeringLoadFromSpeed(2.0 / 3.6);
+  EXPECT_NEAR(mean, want, 0.06 * want);
+  EXPECT_GT(sd, 0.04 * want);
+  EXPECT_LT(sd, 0.2 * want);
+}
+
+TEST(FieldSimulationTest, AHeavierLoadSlowsTheColumnMotorMoreThanTheValve) {
+  // Tractor sine (SYSTEM.md 10): the EHPV's flow control barely notices the load; the EPS's
+  // column motor, turning against the orbitrol, lags.
+  auto sine = [](SteeringSystem sys) {
+    auto c = Field(sys, PathKind::kNone, 2.0);
+    c.duration_s = 14.0;
+    return RunSimulation(c);
+  };
+  auto rms = [](const SimResult& r) {
+    double se = 0.0;
+    int n = 0;
+    for (std::size_t i = 0; i < r.series.t_s.size(); ++i) {
+      if (r.series.t_s[i] < 3.0) continue;
+      const double e = r.series.target_deg[i] - r.series.measured_deg[i];
+      se += e * e;
+      ++n;
+    }
+    return std::sqrt(se / n);
+  };
+  const double ehpv = rms(sine(SteeringSystem::kEhpv));
+  const double eps = rms(sine(SteeringSystem::kEps));
+  EXPECT_LT(ehpv, 1.0);
+  EXPECT_GT(eps, 2.0 * ehpv);
+}
+
+TEST(FieldSimulationTest, OnTest1TheValveTracksTheCurvesCloserThanTheColumnMotor) {
+  const auto c_eps = Field(SteeringSystem::kEps, PathKind::kTest1, 2.0);
+  const auto c_ehpv = Field(SteeringSystem::kEhpv, PathKind::kTest1, 2.0);
+  const auto r_eps = RunSimulation(c_eps);
+  const auto r_ehpv = RunSimulation(c_ehpv);
+  ASSERT_TRUE(r_eps.path_completed);
+  ASSERT_TRUE(r_ehpv.path_completed);
+  const auto eps = Tracking(c_eps, r_eps);
+  const auto ehpv = Tracking(c_ehpv, r_ehpv);
+  ASSERT_TRUE(eps.rms_curve_m && ehpv.rms_curve_m);
+  EXPECT_GT(eps.curve_samples, 5000u);  // two 15.7 m turns at 0.556 m/s, logged at 100 Hz
+  EXPECT_LT(*ehpv.rms_curve_m, *eps.rms_curve_m);
+  EXPECT_LT(*ehpv.rms_curve_m, 0.5);
+}
+
+TEST(FieldSimulationTest, TheSteerReadyInterfaceTracksThePathToo) {
+  auto c = Field(SteeringSystem::kEhpv, PathKind::kTest2, 5.5);
+  c.ecu.command_source = ecu::CommandSource::kGuidance;
+  c.field.tracker.output = ecu::CommandSource::kGuidance;
+  Census census;
+  c.sinks.push_back(&census);
+  const auto r = RunSimulation(c);
+  EXPECT_TRUE(r.path_completed);
+  EXPECT_EQ(census.Count(1, 0x600), 0);
+  EXPECT_NEAR(census.Count(1, 44288u), 10.0 * r.duration_s, 10.0);
+  EXPECT_LT(Tracking(c, r).rms_straight_m, 0.2);
+}
+
+TEST(FieldSimulationTest, TrackerAndEcuMustListenToTheSameSource) {
+  auto c = Field(SteeringSystem::kEhpv, PathKind::kTest2, 5.5);
+  c.field.tracker.output = ecu::CommandSource::kGuidance;
+  try {
+    RunSimulation(c);
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("tracker.output"), std::string::npos) << e.what();
+  }
+}
+
+TEST(FieldSimulationTest, AnRtkOutageDegradesToFloatAndTheTrackingWithIt) {
+  auto base = Field(SteeringSystem::kEhpv, PathKind::kTest2, 5.5);
+  base.field.tractor.disturbances_enabled = false;
+  auto outage = base;
+  outage.field.rtk_outage_start_s = 20.0;
+  outage.field.rtk_outage_duration_s = 30.0;
+  const auto r0 = RunSimulation(base);
+  const auto r1 = RunSimulation(outage);
+  EXPECT_EQ(r0.gnss_float_fixes, 0u);
+  EXPECT_NEAR(r1.gnss_float_fixes, 5.0 * 30.0, 3.0);
+  EXPECT_GT(Tracking(outage, r1).rms_straight_m, 2.0 * Tracking(base, r0).rms_straight_m);
+}
+
+TEST(FieldSimulationTest, SeedsMakeRunsRepeatableAndDifferent) {
+  auto c = Field(SteeringSystem::kEhpv, PathKind::kTest2, 5.5);
+  c.field.tractor.disturbances_enabled = true;
+  c.duration_s = 20.0;
+  const auto a = RunSimulation(c);
+  const auto b = RunSimulation(c);
+  EXPECT_EQ(a.series.y_m, b.series.y_m);
+  auto d = c;
+  d.field.tractor.seed += 1000;
+  d.field.gnss.gnss.seed += 1000;
+  const auto e = RunSimulation(d);
+  EXPECT_NE(a.series.y_m, e.series.y_m);
+}
+
+TEST(FieldSimulationTest, BadFieldSettingsAreConfigErrorsNamingTheKey) {
+  auto expect_error = [](SimConfig c, const std::string& key) {
+    try {
+      c.Validate();
+      FAIL() << "expected a ConfigError for " << key;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  };
+  auto c = Field(SteeringSystem::kEhpv, PathKind::kTest2, 5.5);
+  auto bad = c;
+  bad.field.speed_kmh = 0.0;
+  expect_error(bad, "field.speed_kmh");
+  bad = c;
+  bad.field.path.kind = PathKind::kFile;
+  bad.field.path.file = "/nonexistent/field.csv";
+  expect_error(bad, "field.csv");
+  bad = c;
+  bad.field.enabled = false;
+  expect_error(bad, "load.kind");
+  bad = c;
+  bad.field.tracker.max_steer_deg = 0.0;
+  expect_error(bad, "tracker.max_steer_deg");
+}
+
+}  // namespace
+}  // namespace ehsteer::sim
