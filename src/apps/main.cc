@@ -1,6 +1,7 @@
 // ehsteer: the command-line front end (README "CLI").
 //   ehsteer run FILE [--set key=value]... [--out DIR] [--json] [--can-log FILE] [--pcap FILE]
 //   ehsteer reproduce [--out DIR] [--scenarios DIR]
+//   ehsteer compare A.toml B.toml... [--set key=value]... [--out DIR]
 //   ehsteer identify valve --flow-lpm F [--out DIR] [--scenario FILE]
 //   ehsteer identify deadtime [--scenario FILE] [--set key=value]...
 //   ehsteer keys [FILE]
@@ -193,6 +194,15 @@ int main(int argc, char** argv) {
   plant_cmd->add_option("--out", proc.out_dir, "output folder for the run's CSV and metrics JSON");
   plant_cmd->add_flag("--json", proc.json, "print the metrics JSON at the end");
 
+  std::vector<std::string> compare_files;
+  std::string compare_out = "out/compare";
+  auto* compare = app.add_subcommand("compare", "run scenarios side by side: RMS table, bar chart, overhead view");
+  compare->add_option("scenarios", compare_files, "two or more scenario files (e.g. the -eps and -ehpv of a test)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  compare->add_option("--set", sets, "key=value applied to every scenario (repeatable)");
+  compare->add_option("--out", compare_out, "output folder (default out/compare)");
+
   double bench_s = 120.0;
   auto* bench = app.add_subcommand("bench", "measure realtime_factor and controller_step_ns");
   bench->add_flag("--json", json, "print one JSON object");
@@ -220,6 +230,12 @@ int main(int argc, char** argv) {
       return Reproduce(ro, std::cout) == 0 ? 0 : 1;
     }
     if (*iv) return CmdIdentifyValve(flow, file, sets, out, json);
+    if (*compare) {
+      std::vector<Scenario> scs;
+      for (const auto& f : compare_files) scs.push_back(LoadWithSettings(f, sets));
+      CompareScenarios(scs, compare_out, std::cout);
+      return 0;
+    }
     if (*idt) {
       Scenario s = LoadWithSettings(file, sets);
       const double tau = IdentifyDeadTime(s.sim);

@@ -121,7 +121,7 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
   const TimeNs dt = rig.step_ns();
   const TimeNs log_ns = FromSeconds(sc.sim.log_period_s);
   TimeNs t = 0, next_log = 0, next_status = kNsPerS;
-  while (!g_stop && t < end) {
+  while (!g_stop && t < end && !rig.Finished()) {  // a field path ends the run at its end
     // Plant time is time since start; the loop's deadlines keep it locked to the clock.
     bus1.AdvanceTo(t);
     bus2.AdvanceTo(t);

@@ -234,4 +234,82 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
   return failed;
 }
 
+std::vector<std::string> CompareScenarios(const std::vector<Scenario>& scenarios, const std::string& out_dir,
+                                          std::ostream& out) {
+  namespace fs = std::filesystem;
+  if (scenarios.size() < 2) throw ConfigError("compare: give at least two scenarios");
+  for (std::size_t i = 0; i < scenarios.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (scenarios[i].sim.name == scenarios[j].sim.name) {
+        throw ConfigError(fmt::format("compare: two scenarios are named \"{}\" (their outputs would collide)",
+                                      scenarios[i].sim.name));
+      }
+    }
+  }
+  fs::create_directories(out_dir);
+  const std::vector<std::pair<std::string, std::string>> metrics = {
+      {"rms_angle_error_deg", "steered angle (deg)"},
+      {"rms_tracking_error_straight_m", "straights (cm)"},
+      {"rms_tracking_error_curve_m", "curves (cm)"}};
+  std::vector<RunOutput> runs;
+  for (const auto& sc : scenarios) {
+    RunOptions ro;
+    ro.out_dir = out_dir;
+    runs.push_back(RunScenario(sc, ro));
+  }
+  out << fmt::format("{:<28}", "scenario");
+  for (const auto& [key, label] : metrics) out << fmt::format(" {:>24}", label);
+  out << "\n";
+  std::vector<std::string> labels;
+  std::vector<std::vector<double>> values;
+  for (const auto& [key, label] : metrics) {
+    std::vector<double> row;
+    bool any = false;
+    for (const auto& r : runs) {
+      const double k = key == "rms_angle_error_deg" ? 1.0 : 100.0;
+      row.push_back(Num(r.doc["metrics"][key], k));
+      any = any || r.doc["metrics"][key].is_number();
+    }
+    if (!any) continue;
+    labels.push_back(label);
+    values.push_back(row);
+  }
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const auto& d = runs[i].doc;
+    names.push_back(scenarios[i].sim.name);
+    out << fmt::format("{:<28}", scenarios[i].sim.name);
+    for (const auto& [key, label] : metrics) {
+      const double k = key == "rms_angle_error_deg" ? 1.0 : 100.0;
+      out << fmt::format(" {:>24}", PlusMinus(d["metrics"], d["metrics_spread"], key, k,
+                                              key == "rms_angle_error_deg" ? "deg" : "cm"));
+    }
+    out << "\n";
+  }
+  std::vector<std::string> plots;
+  const std::string bars = (fs::path(out_dir) / "compare-rms.svg").string();
+  RenderBarChart("RMS errors (mean of the repetitions)", "RMS error (deg or cm)", labels, names, values, bars);
+  plots.push_back(bars);
+  const bool field = std::all_of(scenarios.begin(), scenarios.end(), [](const Scenario& s) { return s.sim.field.enabled; });
+  if (field) {
+    XYPlotSpec xy;
+    xy.title = "Overhead view (first repetition of each)";
+    xy.xlabel = "east (m)";
+    xy.ylabel = "north (m)";
+    xy.output_path = (fs::path(out_dir) / "compare-overhead.svg").string();
+    xy.csv_path = runs.front().csv_path;
+    if (runs.front().doc["outputs"].contains("path_csv")) {
+      xy.lines.push_back({"path", 2, 3, "lines lw 3 lc rgb \"#bbbbbb\"",
+                          runs.front().doc["outputs"]["path_csv"].get<std::string>()});
+    }
+    for (std::size_t i = 0; i < runs.size(); ++i) xy.lines.push_back({names[i], 15, 16, "lines", runs[i].csv_path});
+    PlotXY(xy);
+    plots.push_back(xy.output_path);
+  }
+  out << "wrote";
+  for (const auto& p : plots) out << " " << p;
+  out << "\n";
+  return plots;
+}
+
 }  // namespace ehsteer::experiments

@@ -4,6 +4,9 @@
 
 #include <ostream>
 #include <string>
+#include <vector>
+
+#include "experiments/scenario.h"
 
 namespace ehsteer::experiments {
 
@@ -16,5 +19,15 @@ struct ReproduceOptions {
 /// Returns the number of scenarios that failed (0 = all ran). Throws ConfigError when the
 /// folder has no scenario or a scenario is invalid (nothing is run then).
 int Reproduce(const ReproduceOptions& options, std::ostream& table_out);
+
+/// `ehsteer compare A.toml B.toml ...`: runs each scenario (all valid before any runs), prints
+/// their RMS errors side by side (mean +- spread over the repetitions), and draws
+/// <out_dir>/compare-rms.svg (bars: steered angle in deg, tracking on straights and curves in
+/// cm; one series per scenario) and, for field tests, <out_dir>/compare-overhead.svg (the
+/// path and every scenario's first repetition). EPS versus EHPV on one field test is
+/// `ehsteer compare scenarios/thesis/path-test1-eps.toml scenarios/thesis/path-test1-ehpv.toml`.
+/// Returns the plots drawn. Throws ConfigError for a bad scenario.
+std::vector<std::string> CompareScenarios(const std::vector<Scenario>& scenarios, const std::string& out_dir,
+                                          std::ostream& out);
 
 }  // namespace ehsteer::experiments
