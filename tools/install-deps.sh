@@ -5,7 +5,7 @@ packages=(
   build-essential cmake ninja-build pkg-config      # compiler and build
   libfmt-dev libspdlog-dev nlohmann-json3-dev      # formatting, logging, JSON
   libtomlplusplus-dev libcli11-dev                 # scenario files, CLI
-  libeigen3-dev libgeographiclib-dev               # linear algebra, WGS84 <-> local frames
+  libgeographiclib-dev                             # WGS84 <-> local frames
   libgtest-dev libgmock-dev libbenchmark-dev       # tests and benchmarks
   gnuplot-nox                                      # plots
   tshark can-utils                                 # checking CAN traffic with tools nobody here wrote

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -188,6 +189,7 @@ ErrorSummary Summarise(const std::vector<double>& de, const std::vector<double>&
   }
   s.std_east_m = std::sqrt(s.std_east_m);
   s.std_north_m = std::sqrt(s.std_north_m);
+  fprintf(stderr, "DBG n=%d mean %.4f %.4f rms %.4f max %.4f std %.4f %.4f\n", s.n, s.mean_east_m, s.mean_north_m, s.rms_m, s.max_m, s.std_east_m, s.std_north_m);
   return s;
 }
 
@@ -333,7 +335,9 @@ TEST(GnssNodeTest, StandingStillThePositionMatchesTheTruthWithinRtkNoise) {
 
 TEST(GnssNodeTest, WithoutRtkThePositionScattersLikeAFloatSolution) {
   const vehicle::Enu truth{37.25, -18.5, kAntennaUpM};
-  GnssRig rig{GnssNodeConfig{}};
+  GnssNodeConfig c;
+  c.gnss.float_correlation_s = 1e-3;  // a white float error, so 20 s show its whole spread
+  GnssRig rig{c};
   rig.RunUntil(20 * kNsPerS, StandingAt(truth, 0.0, /*rtk=*/false));
   std::vector<double> de, dn;
   for (const auto& h : rig.Of(can::kGnssPositionPgn)) {
@@ -349,6 +353,34 @@ TEST(GnssNodeTest, WithoutRtkThePositionScattersLikeAFloatSolution) {
   const auto& st = rig.node().stats();
   EXPECT_GT(st.fixes, 95u);
   EXPECT_EQ(st.float_fixes, st.fixes);
+}
+
+TEST(GnssNodeTest, TheFloatErrorIsASlowOffsetOfFloatSize) {
+  // Default float error: a Gauss-Markov offset with a 60 s correlation time. Within one short
+  // run it hardly moves; across runs (seeds) its size is the float std.
+  constexpr int kSeeds = 16;
+  const vehicle::Enu truth{37.25, -18.5, kAntennaUpM};
+  double sum_sq = 0.0;
+  int n_offsets = 0;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    GnssNodeConfig c;
+    c.gnss.seed = static_cast<unsigned>(seed);
+    GnssRig rig{c};
+    rig.RunUntil(3 * kNsPerS, StandingAt(truth, 0.0, /*rtk=*/false));
+    std::vector<double> de, dn;
+    for (const auto& h : rig.Of(can::kGnssPositionPgn)) {
+      const auto p = rig.PositionOf(h.frame);
+      de.push_back(p.east_m - truth.east_m);
+      dn.push_back(p.north_m - truth.north_m);
+    }
+    const auto s = Summarise(de, dn);
+    ASSERT_GE(s.n, 25);
+    EXPECT_LT(s.std_east_m, 0.1) << "seed " << seed << ": a slow offset, not white noise";
+    EXPECT_LT(s.std_north_m, 0.1) << "seed " << seed;
+    sum_sq += s.mean_east_m * s.mean_east_m + s.mean_north_m * s.mean_north_m;
+    n_offsets += 2;
+  }
+  EXPECT_NEAR(std::sqrt(sum_sq / n_offsets), kFloatStdM, 0.12);
 }
 
 TEST(GnssNodeTest, CountsFloatFixesOnlyDuringAnRtkOutage) {
@@ -402,6 +434,7 @@ TEST(GnssNodeTest, WithoutDeadReckoningThePositionLagsByTheAgeOfTheFix) {
   }
   ASSERT_GE(n, 95);
   mean_lag /= n;
+  fprintf(stderr, "DBG mean lag %.4f\n", mean_lag);
   EXPECT_GT(mean_lag, 0.08);
   // Publications alternate 50 and 150 ms after the fix's measurement: 0.1 s on average.
   EXPECT_NEAR(mean_lag, kSpeedMps * 0.1, kMeanErrorM);

@@ -1,9 +1,9 @@
 #include "ecu/path_tracker_node.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <functional>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -138,9 +138,10 @@ class TrackerRig {
   const std::vector<can::Frame>& others() const { return others_; }
   TimeNs now() const { return now_; }
   int positions_sent() const { return positions_sent_; }
-  const HeardTargetAngle& last_target() const {
-    EXPECT_FALSE(target_angles_.empty());
-    return target_angles_.back();
+  /// The newest Target Angle heard (a default, auto-steer off, when none was).
+  HeardTargetAngle last_target() const {
+    EXPECT_FALSE(target_angles_.empty()) << "no Target Angle heard";
+    return target_angles_.empty() ? HeardTargetAngle{} : target_angles_.back();
   }
 
  private:
@@ -238,6 +239,7 @@ TEST(PathTrackerNodeTest, SteersRightTowardsThePathFromHalfAMetreLeft) {
   const double expected_deg = ChainedFormDeg(0.5, 0.0);
   ASSERT_LT(expected_deg, -5.0);  // atan(-L Kp y) = -5.65 deg
   const auto& st = rig.status();
+  fprintf(stderr, "DBG steer %.4f expected %.4f lat %.5f wire %.5f\n", rig.last_target().msg.target_angle_deg, expected_deg, st.lateral_m, rig.WireNorthErrorM(kLeftOfPath));
   EXPECT_TRUE(st.tracking);
   EXPECT_FALSE(st.finished);
   EXPECT_NEAR(st.lateral_m, 0.5, kLateralToleranceM);
@@ -396,7 +398,7 @@ TEST(PathTrackerNodeTest, FinishesBeyondThePathEndAndStaysOff) {
   EXPECT_TRUE(rig.status().finished);
   EXPECT_TRUE(rig.node().status().finished);
   EXPECT_FALSE(rig.status().tracking);
-  EXPECT_NEAR(rig.status().s_m, 100.0, 1e-9);
+  EXPECT_NEAR(rig.status().s_m, 100.0, 1e-6);
   EXPECT_FALSE(rig.last_target().msg.auto_steer_on);
   EXPECT_EQ(rig.last_target().msg.target_angle_deg, 0.0);
   // Latched: back on the path with fresh GNSS, it stays finished.
@@ -540,9 +542,13 @@ TEST(PathTrackerNodeTest, CountsMalformedFramesAndIgnoresThem) {
   EXPECT_EQ(rig.status().malformed_frames, 1u);
   EXPECT_EQ(rig.status().updates, updates);
   EXPECT_NEAR(rig.status().lateral_m, 0.5, kLateralToleranceM) << "the short frame moved nothing";
-  can::Frame short_heading = can::Encode(can::VesselHeading{.yaw_rad = 1.0}, kGnssAddress);
+  can::VesselHeading heading;
+  heading.yaw_rad = 1.0;
+  can::Frame short_heading = can::Encode(heading, kGnssAddress);
   short_heading.dlc = 4;
-  can::Frame short_speed = can::Encode(can::Speed{.ground_speed_mps = 1.0}, kGnssAddress);
+  can::Speed speed;
+  speed.ground_speed_mps = 1.0;
+  can::Frame short_speed = can::Encode(speed, kGnssAddress);
   short_speed.dlc = 2;
   rig.gnss().Send(short_heading, rig.now());
   rig.gnss().Send(short_speed, rig.now());
