@@ -88,7 +88,8 @@ sim::SimConfig FieldBenchConfig(double simulated_s) {
   f.path.kind = sim::PathKind::kTest1;
   const double turns_m = 2.0 * std::acos(-1.0) * f.path.test1.turn_radius_m;
   f.path.test1.line_length_m = std::max(10.0, (simulated_s * f.speed_mps() - turns_m) / 3.0);
-  c.duration_s = simulated_s * 1.2;  // the run ends at the path's end
+  const double length_m = 3.0 * f.path.test1.line_length_m + turns_m;
+  c.duration_s = 1.2 * length_m / f.speed_mps();  // an upper bound: the run ends at the path's end
   return c;
 }
 }  // namespace

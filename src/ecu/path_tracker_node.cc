@@ -19,8 +19,8 @@ const char* ToString(TrackingLaw law) {
 }
 
 void PathTrackerConfig::Validate() const {
-  RequireInRange("tracker.kp_per_m2", chained_form.kp_per_m2, 0.0, 100.0);
-  RequireInRange("tracker.kd_per_m", chained_form.kd_per_m, 0.0, 100.0);
+  RequireInRange("tracker.kp_per_m2", chained_form.kp_per_m2, 1e-6, 100.0);
+  RequireInRange("tracker.kd_per_m", chained_form.kd_per_m, 1e-6, 100.0);
   RequireInRange("tracker.lookahead_m", pure_pursuit.lookahead_m, 0.1, 100.0);
   RequireInRange("tracker.stanley_gain_per_s", stanley.gain_per_s, 1e-3, 100.0);
   RequireInRange("tracker.stanley_softening_mps", stanley.softening_mps, 1e-3, 100.0);
@@ -114,7 +114,9 @@ void PathTrackerNode::Tick(TimeNs now) {
                      now - position_time_ <= config_.gnss_timeout_ns &&
                      now - heading_time_ <= config_.gnss_timeout_ns;
   if (new_position && have_heading_ && !status_.finished) Update();
-  status_.tracking = fresh && !status_.finished;
+  // A law that cannot steer (heading error beyond 90 deg, inside the turn centre) hands back
+  // to the operator rather than driving on straight.
+  status_.tracking = fresh && !status_.finished && status_.law_status != guidance::TrackerStatus::kSingular;
   claim_.Tick(now);
   if (claim_.CanSend(now)) Send(now);
 }
@@ -160,7 +162,7 @@ void PathTrackerNode::Send(TimeNs now) {
   if (config_.output == CommandSource::kGuidance) {
     if (now < next_guidance_) return;
     next_guidance_ = now + Schedule(MessageId::kGuidanceSystemCommand).period_ns;
-    const double kappa_per_km = 1e3 * std::tan(target_rad_) / config_.wheelbase_m;
+    const double kappa_per_km = status_.tracking ? 1e3 * std::tan(target_rad_) / config_.wheelbase_m : 0.0;
     const auto st = status_.tracking ? can::CurvatureCommandStatus::kIntendedForSteering
                                      : can::CurvatureCommandStatus::kNotIntendedForSteering;
     if (ch1_->Send(can::Encode(can::GuidanceSystemCommand{kappa_per_km, st}, claim_.address(),

@@ -12,7 +12,9 @@
 // Stale inputs (no position or heading for gnss_timeout) switch auto-steer off (Target Angle
 // mode 0x00; Guidance System Command "not intended for steering"): the ECU then blocks the valve.
 // Reaching the path's end (s within end_margin of its length) also switches auto-steer off and
-// sets finished(). Claims its address (0x1C) before sending. Tick never throws.
+// sets finished(); so does a law step the law cannot take (kSingular: heading error beyond
+// 90 deg), until a later position gives a valid step. Not tracking: Target Angle 0 deg, or
+// curvature 0 marked "not intended for steering". Claims its address (0x1C) before sending. Tick never throws.
 #pragma once
 
 #include <cstdint>

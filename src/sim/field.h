@@ -53,7 +53,7 @@ struct FieldConfig {
   double rtk_outage_duration_s = 0.0;
   double load_variation_frac = 0.1;
   double load_variation_correlation_s = 0.5;
-  unsigned load_seed = 1;
+  unsigned load_seed = 5;  // seeds differ by default: independent noise sources
 
   double speed_mps() const { return speed_kmh / 3.6; }
   vehicle::LocalFrame Frame() const { return {origin_lat_deg, origin_lon_deg, origin_height_m}; }

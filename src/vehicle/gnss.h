@@ -43,7 +43,7 @@ struct GnssParams {
   /// offset per axis with the float std above and this correlation time (project choice); it
   /// is drawn afresh when the fix drops to float, and vanishes when RTK returns.
   double float_correlation_s = 60.0;
-  unsigned seed = 1;
+  unsigned seed = 3;  // distinct defaults: no two noise sources share a random sequence
   void Validate() const;
 };
 
@@ -98,7 +98,7 @@ struct InsParams {
   /// T this time constant, so the drift settles at b T (20 deg/h x 10 s = 0.056 deg). 0: no
   /// aiding, the free-running gyro (drift grows as b t). Project choice.
   double gnss_aiding_time_constant_s = 10.0;
-  unsigned seed = 1;
+  unsigned seed = 4;
   void Validate() const;
 };
 

@@ -41,7 +41,7 @@ struct TractorParams {
   double lateral_slip_correlation_s = 2.0;
   double yaw_rate_noise_std_rad_s = 0.002;
   double yaw_rate_noise_correlation_s = 0.2;
-  unsigned seed = 1;
+  unsigned seed = 2;  // distinct defaults: no two noise sources share a random sequence
 
   void Validate() const;
 };

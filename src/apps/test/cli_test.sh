@@ -40,7 +40,10 @@ check "bench --json prints realtime_factor and controller_step_ns" \
   "[ $rc -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$out/bench.json\")); assert d[\"realtime_factor\"] > 0 and d[\"controller_step_ns\"] > 0 and d[\"field_realtime_factor\"] > 0 and d[\"field_path_completed\"]'"
 
 "$EHSTEER" reproduce --out "$out/rep" > "$out/rep.txt" 2> "$out/rep.err"; rc=$?
-check "reproduce runs every thesis scenario" "[ $rc -eq 0 ] && [ \$(grep -c '^hil-sine\|^step-' $out/rep.txt) -eq \$(ls scenarios/thesis/*.toml | wc -l) ]"
+rows=0
+for f in scenarios/thesis/*.toml; do grep -q "^$(basename "$f" .toml) " "$out/rep.txt" && rows=$((rows + 1)); done
+check "reproduce runs every thesis scenario ($rows rows)" "[ $rc -eq 0 ] && [ $rows -eq \$(ls scenarios/thesis/*.toml | wc -l) ]"
+check "reproduce compares EPS and EHPV on the field tests" "grep -q '^path-test1: steered-angle RMS EPS' $out/rep.txt"
 check "reproduce writes an HTML report with plots" "grep -q '<img' $out/rep/index.html"
 check "reproduce shows progress on stderr" "grep -q '\[1/' $out/rep.err"
 

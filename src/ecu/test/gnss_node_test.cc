@@ -1,15 +1,14 @@
 #include "ecu/gnss_node.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
 #include <functional>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "can/j1939.h"
 #include "can/messages.h"
@@ -66,15 +65,16 @@ double WrapAngleForTest(double a) { return std::remainder(a, 2.0 * kPi); }
 TimeNs SentAt(TimeNs delivered) { return delivered - delivered % kNsPerMs; }
 
 // Measurement time of the newest fix delivered at or before t (default receiver timing).
-TimeNs NewestFixMeasuredAt(TimeNs t) {
-  return (t - kFixLatencyNs) / kFixPeriodNs * kFixPeriodNs;
-}
+TimeNs NewestFixMeasuredAt(TimeNs t) { return (t - kFixLatencyNs) / kFixPeriodNs * kFixPeriodNs; }
 
 // A GNSS node on a 500 kbit/s channel 1 with a listener port that records every frame.
 class GnssRig {
  public:
   explicit GnssRig(const GnssNodeConfig& config)
-      : bus_(BusParams()), node_port_(bus_), listener_(bus_), frame_(TestFrame()),
+      : bus_(BusParams()),
+        node_port_(bus_),
+        listener_(bus_),
+        frame_(TestFrame()),
         node_(config, frame_, node_port_) {}
 
   static can::VirtualBusParams BusParams() {
@@ -189,7 +189,6 @@ ErrorSummary Summarise(const std::vector<double>& de, const std::vector<double>&
   }
   s.std_east_m = std::sqrt(s.std_east_m);
   s.std_north_m = std::sqrt(s.std_north_m);
-  fprintf(stderr, "DBG n=%d mean %.4f %.4f rms %.4f max %.4f std %.4f %.4f\n", s.n, s.mean_east_m, s.mean_north_m, s.rms_m, s.max_m, s.std_east_m, s.std_north_m);
   return s;
 }
 
@@ -246,7 +245,8 @@ TEST(GnssNodeTest, PublishesPositionHeadingSpeedAndAttitudeAt10HzFromItsAddress)
   const auto positions = rig.Of(can::kGnssPositionPgn);
   ASSERT_GE(positions.size(), 2u);
   for (std::size_t i = 0; i < positions.size(); ++i) {
-    EXPECT_EQ(SentAt(positions[i].ts), kFirstPublicationNs + static_cast<TimeNs>(i) * kPublishPeriodNs);
+    EXPECT_EQ(SentAt(positions[i].ts),
+              kFirstPublicationNs + static_cast<TimeNs>(i) * kPublishPeriodNs);
   }
   EXPECT_EQ(rig.node().stats().frames_sent, 4 * positions.size());
 }
@@ -305,6 +305,20 @@ TEST(GnssNodeTest, StopsPublishingWhenANodeWithALowerNameClaimsItsAddress) {
     EXPECT_EQ(PgnOfHeard(h), can::kAddressClaimedPgn) << can::DescribeId(h.frame.id);
     EXPECT_EQ(can::SourceOf(h.frame.id), can::kNullAddress) << "Cannot Claim only";
   }
+}
+
+TEST(GnssNodeTest, AnswersARequestForAddressClaimed) {
+  GnssRig rig{GnssNodeConfig{}};
+  rig.RunUntil(kNsPerS, StandingAt({5.0, 5.0, kAntennaUpM}));
+  rig.listener().Send(can::Encode(can::Request{can::kAddressClaimedPgn}, kVtAddress), rig.now());
+  const TimeNs asked = rig.now();
+  rig.RunUntil(asked + 10 * kNsPerMs, StandingAt({5.0, 5.0, kAntennaUpM}));
+  const auto claims = rig.Of(can::kAddressClaimedPgn, asked);
+  ASSERT_EQ(claims.size(), 1u);
+  EXPECT_EQ(can::SourceOf(claims[0].frame.id), kGnssAddress);
+  // And it keeps publishing: answering is not a new claim with a new 250 ms wait.
+  rig.RunUntil(asked + 300 * kNsPerMs, StandingAt({5.0, 5.0, kAntennaUpM}));
+  EXPECT_EQ(rig.Of(can::kGnssPositionPgn, asked).size(), 3u);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -434,7 +448,6 @@ TEST(GnssNodeTest, WithoutDeadReckoningThePositionLagsByTheAgeOfTheFix) {
   }
   ASSERT_GE(n, 95);
   mean_lag /= n;
-  fprintf(stderr, "DBG mean lag %.4f\n", mean_lag);
   EXPECT_GT(mean_lag, 0.08);
   // Publications alternate 50 and 150 ms after the fix's measurement: 0.1 s on average.
   EXPECT_NEAR(mean_lag, kSpeedMps * 0.1, kMeanErrorM);
@@ -465,8 +478,7 @@ TEST(GnssNodeTest, DeadReckoningFollowsATurnWithTheInsHeading) {
   // Counter-clockwise circle about (0, R), starting at the origin heading east.
   auto antenna = [&](TimeNs t) {
     const double phi = -kPi / 2.0 + kSpeedMps * ToSeconds(t) / kRadiusM;
-    return vehicle::Enu{kRadiusM * std::cos(phi), kRadiusM + kRadiusM * std::sin(phi),
-                        kAntennaUpM};
+    return vehicle::Enu{kRadiusM * std::cos(phi), kRadiusM + kRadiusM * std::sin(phi), kAntennaUpM};
   };
   auto truth = [&](TimeNs t) {
     GnssTruth g;
@@ -495,8 +507,8 @@ TEST(GnssNodeTest, DeadReckoningFollowsATurnWithTheInsHeading) {
 // Heading, attitude, speed
 
 struct HeadingCase {
-  double yaw_deg;          ///< ENU, counter-clockwise from east
-  double wire_heading_deg; ///< clockwise from north
+  double yaw_deg;           ///< ENU, counter-clockwise from east
+  double wire_heading_deg;  ///< clockwise from north
 };
 
 TEST(GnssNodeTest, SendsTheYawAsACompassHeadingClockwiseFromNorth) {

@@ -1,13 +1,12 @@
 #include "ecu/path_tracker_node.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "can/j1939.h"
 #include "can/messages.h"
@@ -67,8 +66,13 @@ struct GnssSend {
 class TrackerRig {
  public:
   TrackerRig(const PathTrackerConfig& config, const guidance::Path& path)
-      : bus_(BusParams()), tracker_port_(bus_), gnss_(bus_), ecu_(bus_), frame_(TestFrame()),
-        config_(config), node_(config, path, frame_, tracker_port_) {}
+      : bus_(BusParams()),
+        tracker_port_(bus_),
+        gnss_(bus_),
+        ecu_(bus_),
+        frame_(TestFrame()),
+        config_(config),
+        node_(config, path, frame_, tracker_port_) {}
 
   static can::VirtualBusParams BusParams() {
     can::VirtualBusParams p;
@@ -239,7 +243,6 @@ TEST(PathTrackerNodeTest, SteersRightTowardsThePathFromHalfAMetreLeft) {
   const double expected_deg = ChainedFormDeg(0.5, 0.0);
   ASSERT_LT(expected_deg, -5.0);  // atan(-L Kp y) = -5.65 deg
   const auto& st = rig.status();
-  fprintf(stderr, "DBG steer %.4f expected %.4f lat %.5f wire %.5f\n", rig.last_target().msg.target_angle_deg, expected_deg, st.lateral_m, rig.WireNorthErrorM(kLeftOfPath));
   EXPECT_TRUE(st.tracking);
   EXPECT_FALSE(st.finished);
   EXPECT_NEAR(st.lateral_m, 0.5, kLateralToleranceM);
@@ -319,6 +322,14 @@ TEST(PathTrackerNodeTest, ClampsTheSteerAtMaxSteer) {
   EXPECT_TRUE(rig.last_target().msg.auto_steer_on);
 }
 
+TEST(PathTrackerNodeTest, ReportsASingularLawAndSendsZeroSteerWhenFacingAgainstThePath) {
+  // Heading west on an eastbound path: |heading error| > 90 deg, outside the chained form.
+  TrackerRig rig(PathTrackerConfig{}, StraightEast());
+  rig.RunWithPose(kNsPerS, Pose{20.0, 0.5, kPi, 2.0});
+  EXPECT_EQ(rig.status().law_status, guidance::TrackerStatus::kSingular);
+  EXPECT_EQ(rig.last_target().msg.target_angle_deg, 0.0);
+}
+
 TEST(PathTrackerNodeTest, RunsTheLawOncePerReceivedPosition) {
   TrackerRig rig(PathTrackerConfig{}, StraightEast());
   rig.RunWithPose(kNsPerS + 2 * kNsPerMs, kLeftOfPath);
@@ -371,8 +382,7 @@ TEST(PathTrackerNodeTest, ResumesWhenGnssComesBack) {
   rig.RunWithPose(2 * kNsPerS + 20 * kNsPerMs, kLeftOfPath);
   EXPECT_TRUE(rig.status().tracking);
   EXPECT_TRUE(rig.last_target().msg.auto_steer_on);
-  EXPECT_NEAR(rig.last_target().msg.target_angle_deg, ChainedFormDeg(0.5, 0.0),
-              kSteerToleranceDeg);
+  EXPECT_NEAR(rig.last_target().msg.target_angle_deg, ChainedFormDeg(0.5, 0.0), kSteerToleranceDeg);
 }
 
 TEST(PathTrackerNodeTest, IgnoresAMagneticHeading) {
@@ -469,8 +479,7 @@ TEST(PathTrackerNodeTest, GuidanceCommandTurnsNotIntendedWhenGnssTimesOut) {
   rig.RunWithPose(2 * kNsPerS, kLeftOfPath);
   ASSERT_EQ(rig.guidance().back().msg.status, can::CurvatureCommandStatus::kIntendedForSteering);
   rig.RunUntil(3 * kNsPerS);
-  EXPECT_EQ(rig.guidance().back().msg.status,
-            can::CurvatureCommandStatus::kNotIntendedForSteering);
+  EXPECT_EQ(rig.guidance().back().msg.status, can::CurvatureCommandStatus::kNotIntendedForSteering);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -589,6 +598,24 @@ TEST(PathTrackerNodeTest, RejectsATooShortGnssTimeout) {
   PathTrackerConfig c;
   c.gnss_timeout_ns = 0;
   ExpectConfigErrorNaming(c, StraightEast(), "tracker.gnss_timeout_s");
+}
+
+TEST(PathTrackerNodeTest, ChainedFormGainsOfZeroAreRejectedWithTheirScenarioKey) {
+  // PathTrackerConfig::Validate accepts kp, kd in [0, 100]; the law needs them > 0. Either the
+  // node accepts 0 or its ConfigError names the key the user wrote, "tracker.kp_per_m2".
+  // Today the law's own check fires first and says "kp_per_m2 = 0: must be > 0".
+  for (const std::string key : {"tracker.kp_per_m2", "tracker.kd_per_m"}) {
+    SCOPED_TRACE(key);
+    PathTrackerConfig c;
+    (key == "tracker.kp_per_m2" ? c.chained_form.kp_per_m2 : c.chained_form.kd_per_m) = 0.0;
+    can::VirtualBus bus{TrackerRig::BusParams()};
+    can::VirtualBusPort port(bus);
+    try {
+      PathTrackerNode node(c, StraightEast(), TestFrame(), port);
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(PathTrackerNodeTest, RejectsAZeroMaxSteer) {
