@@ -28,3 +28,9 @@ add_test(NAME two_process_tests
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test/two_process_test.sh
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(two_process_tests PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+
+# Field tests through the CLI: example path files, tracking metrics, GNSS/INS frames on can1.
+add_test(NAME field_cli_tests
+  COMMAND ${CMAKE_COMMAND} -E env EHSTEER=$<TARGET_FILE:ehsteer>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/test/field_cli_test.sh
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -30,14 +30,16 @@ std::size_t FirstIndexAtOrAfter(const std::vector<double>& t, double t0) {
   return i;
 }
 
-// Columns 1-14 always; 15-18 (x_m, y_m, yaw_deg, tracker_lateral_m) in field tests.
-void WriteCsv(const std::string& path, const sim::SimSeries& s) {
+// Columns 1-14 always; 15-18 (x_m, y_m, yaw_deg, tracker_lateral_m) in field tests, and 19
+// (tracking_error_m, the true signed error against the path) with a path.
+void WriteCsv(const std::string& path, const sim::SimSeries& s, const std::vector<double>& tracking_m) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error(fmt::format("cannot write {}", path));
   const bool field = s.x_m.size() == s.t_s.size() && !s.x_m.empty();
   out << "time_s,target_deg,measured_deg,angle_deg,setpoint,spool,p_a_bar,p_b_bar,p_pump_bar,"
          "load_n,ehpv_flow_lpm,column_deg,deflection_deg,motor_torque_nm"
-      << (field ? ",x_m,y_m,yaw_deg,tracker_lateral_m\n" : "\n");
+      << (field ? ",x_m,y_m,yaw_deg,tracker_lateral_m" : "")
+      << (field && tracking_m.size() == s.t_s.size() ? ",tracking_error_m\n" : "\n");
   for (std::size_t i = 0; i < s.t_s.size(); ++i) {
     out << fmt::format("{:.3f},{:.4f},{:.4f},{:.4f},{:.1f},{:.4f},{:.3f},{:.3f},{:.3f},{:.1f},{:.3f},{:.3f},{:.3f},{:.4f}",
                        s.t_s[i], s.target_deg[i], s.measured_deg[i], s.angle_deg[i], s.setpoint[i],
@@ -45,6 +47,7 @@ void WriteCsv(const std::string& path, const sim::SimSeries& s) {
                        s.ehpv_flow_lpm[i], s.column_deg[i], s.deflection_deg[i], s.motor_torque_nm[i]);
     if (field) {
       out << fmt::format(",{:.4f},{:.4f},{:.3f},{:.4f}", s.x_m[i], s.y_m[i], s.yaw_deg[i], s.tracker_lateral_m[i]);
+      if (tracking_m.size() == s.t_s.size()) out << fmt::format(",{:.4f}", tracking_m[i]);
     }
     out << "\n";
   }
@@ -207,7 +210,11 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
     }
     sim::SimResult r = sim::RunSimulation(cfg, progress);
     const std::string csv = RepCsvPath(base, i);
-    WriteCsv(csv, r.series);
+    std::vector<double> tracking;  // the true signed error of every sample, for the CSV and plot
+    if (has_path && !r.series.x_m.empty()) {
+      tracking = guidance::ComputeTrackingError(sim::BuildPath(cfg.field), r.series.x_m, r.series.y_m).errors_m;
+    }
+    WriteCsv(csv, r.series, tracking);
     rep_metrics.push_back(ComputeMetrics(sc, r));
     rep_docs.push_back({{"repetition", i + 1},
                         {"sensor_seed", cfg.plant.sensor.seed},
@@ -302,8 +309,10 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
     spec.panels.push_back({"Steered-wheel angle", "angle (deg)",
                            {{"target", 2, "x1y1", "lines"}, {"measured", 3, "x1y1", "lines"}}, ""});
     if (has_path) {
-      spec.panels.push_back({"Path tracker (from the bus)", "lateral deviation (m)",
-                             {{"tracker's lateral deviation", 18, "x1y1", "lines"}}, ""});
+      spec.panels.push_back({"Tracking error (positive left of the path)", "m",
+                             {{"true (rear-axle centre)", 19, "x1y1", "lines"},
+                              {"tracker's estimate (from the GNSS frames)", 18, "x1y1", "lines"}},
+                             ""});
     }
     if (ehpv) {
       spec.panels.push_back({"EHPV", "set-point (of +-250)",

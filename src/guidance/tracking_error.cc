@@ -24,6 +24,7 @@ TrackingErrorResult ComputeTrackingError(const Path& path, std::span<const doubl
   double sum_curve = 0.0;
   TrackingErrorResult result;
   double hint_s = std::numeric_limits<double>::quiet_NaN();
+  result.errors_m.reserve(xs_m.size());
   for (std::size_t i = 0; i < xs_m.size(); ++i) {
     const double x = xs_m[i];
     const double y = ys_m[i];
@@ -39,10 +40,12 @@ TrackingErrorResult ComputeTrackingError(const Path& path, std::span<const doubl
                        std::sin(seg.heading_rad) * (x - seg.start_x_m);
       sum_straight += e * e;
       ++result.straight_samples;
+      result.errors_m.push_back(e);
     } else {
       const double e = std::hypot(x - seg.centre_x_m, y - seg.centre_y_m) - seg.radius_m;
       sum_curve += e * e;
       ++result.curve_samples;
+      result.errors_m.push_back(-seg.direction * e);
     }
   }
   if (result.straight_samples > 0) {

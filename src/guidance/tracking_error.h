@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "guidance/path.h"
 
@@ -27,6 +28,10 @@ struct TrackingErrorResult {
   std::optional<double> rms_curve_m;   ///< empty when no sample lies on a curve
   std::size_t straight_samples = 0;
   std::size_t curve_samples = 0;
+  /// Each sample's signed error, positive LEFT of the path: on a straight the signed
+  /// perpendicular distance, on an arc -d (|p - centre| - R) (d = +1 left turn): outside a left
+  /// turn is right of the path.
+  std::vector<double> errors_m;
 };
 
 /// xs_m, ys_m: the reference point's (rear-axle centre's) track, same non-zero length.

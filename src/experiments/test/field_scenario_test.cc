@@ -288,7 +288,7 @@ TEST(FieldRunTest, ShortTest2WithThreeRepetitions) {
 
   // One CSV per repetition, with the tractor's track.
   const std::string base = (dir.path() / s.sim.name).string();
-  for (const std::string csv : {base + ".csv", base + "-rep2.csv", base + "-rep3.csv"}) {
+  for (const std::string& csv : {base + ".csv", base + "-rep2.csv", base + "-rep3.csv"}) {
     SCOPED_TRACE(csv);
     ASSERT_TRUE(fs::exists(csv));
     const std::string header = FirstLine(csv);

@@ -61,6 +61,13 @@ TEST(TrackingErrorTest, Test1PathSeparatesStraightAndCurveErrors) {
   EXPECT_NEAR(*r.rms_curve_m, 0.2, kRmsTolM);
   EXPECT_GT(r.curve_samples, 0u);
   EXPECT_EQ(r.straight_samples + r.curve_samples, t.xs.size());
+  // Per sample, signed positive left, on both turn directions (a left then a right U-turn).
+  ASSERT_EQ(r.errors_m.size(), t.xs.size());
+  std::size_t i = 0;
+  for (double s = 0.25; s < path.length_m(); s += 0.5, ++i) {
+    const double want = path.At(s).curvature_per_m == 0.0 ? 0.05 : -0.2;
+    EXPECT_NEAR(r.errors_m[i], want, 1e-9) << "s = " << s;
+  }
 }
 
 TEST(TrackingErrorTest, UsesThePathGeometryNotTheNearestSampleSoSparseTracksAreExact) {
