@@ -35,7 +35,7 @@ using namespace ehsteer::experiments;
 
 Scenario LoadWithSettings(const std::string& file, const std::vector<std::string>& sets) {
   Scenario s = file.empty() ? ParseScenario("", "built-in HIL sine") : LoadScenario(file);
-  for (const auto& kv : sets) ApplySetting(s, kv);
+  ApplySettings(s, sets);
   return s;
 }
 

@@ -423,7 +423,8 @@ Scenario LoadScenario(const std::string& path) {
   return ParseScenario(ss.str(), path);
 }
 
-void ApplySetting(Scenario& s, const std::string& assignment) {
+namespace {
+void SetOnly(Scenario& s, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
     throw ConfigError(fmt::format("--set {}: expected key=value", assignment));
@@ -446,6 +447,16 @@ void ApplySetting(Scenario& s, const std::string& assignment) {
   } catch (const ConfigError& e) {
     throw ConfigError(fmt::format("--set: {}", e.what()));
   }
+}
+}  // namespace
+
+void ApplySetting(Scenario& s, const std::string& assignment) {
+  SetOnly(s, assignment);
+  Finish(s);
+}
+
+void ApplySettings(Scenario& s, const std::vector<std::string>& assignments) {
+  for (const auto& a : assignments) SetOnly(s, a);
   Finish(s);
 }
 

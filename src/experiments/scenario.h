@@ -40,8 +40,12 @@ struct KeyInfo {
 Scenario LoadScenario(const std::string& path);
 /// Parses scenario text (used by LoadScenario and tests); `origin` names it in messages.
 Scenario ParseScenario(const std::string& text, const std::string& origin);
-/// Applies "key=value" (the value is TOML: 3.5, true, "sine"). Throws ConfigError.
+/// Applies "key=value" (the value is TOML: 3.5, true, "sine"), then validates the scenario.
+/// Throws ConfigError.
 void ApplySetting(Scenario& scenario, const std::string& assignment);
+/// Applies every "key=value" in order, then validates once: settings that only make sense
+/// together (path.kind = "file" and path.file) may come in any order. Throws ConfigError.
+void ApplySettings(Scenario& scenario, const std::vector<std::string>& assignments);
 /// Every key a scenario accepts, with its value in `scenario`.
 std::vector<KeyInfo> ListKeys(Scenario& scenario);
 

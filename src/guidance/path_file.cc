@@ -506,16 +506,16 @@ namespace {
 std::string ReadFile(const std::string& file) {
   std::error_code ec;
   if (std::filesystem::is_directory(file, ec)) {
-    ThrowConfigError("path_file", QuoteFile(file), "is a directory, not a file");
+    ThrowConfigError("path.file", QuoteFile(file), "is a directory, not a file");
   }
   std::ifstream in(file, std::ios::binary);
   if (!in) {
-    ThrowConfigError("path_file", QuoteFile(file),
+    ThrowConfigError("path.file", QuoteFile(file),
                      fmt::format("cannot be opened: {}", std::strerror(errno)));
   }
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) ThrowConfigError("path_file", QuoteFile(file), "read failed");
+  if (in.bad()) ThrowConfigError("path.file", QuoteFile(file), "read failed");
   return std::move(text).str();
 }
 
@@ -528,7 +528,7 @@ LoadedPath LoadPathFile(const std::string& file, const PathFileOptions& options)
   if (ext == ".csv") return ParsePathCsv(ReadFile(file), file, options);
   if (ext == ".geojson" || ext == ".json") return ParsePathGeoJson(ReadFile(file), file, options);
   ThrowConfigError(
-      "path_file", QuoteFile(file),
+      "path.file", QuoteFile(file),
       fmt::format("unknown extension {}: expected .csv, .geojson or .json", Quote(ext)));
 }
 

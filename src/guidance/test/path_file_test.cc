@@ -387,7 +387,7 @@ TEST_F(PathFileTest, UnknownExtensionAndUnopenableFileAreRejected) {
                std::string("unknown extension \".txt\""));
   const std::string missing = (dir_ / "missing.csv").string();
   const std::string msg = ErrorOf([&] { LoadPathFile(missing); });
-  EXPECT_PRED2(Contains, msg, fmt::format("path_file = \"{}\"", missing));
+  EXPECT_PRED2(Contains, msg, fmt::format("path.file = \"{}\"", missing));
   EXPECT_PRED2(Contains, msg, std::string("cannot be opened"));
   fs::create_directory(dir_ / "sub.geojson");
   EXPECT_PRED2(Contains, ErrorOf([&] { LoadPathFile((dir_ / "sub.geojson").string()); }),
