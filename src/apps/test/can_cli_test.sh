@@ -3,13 +3,7 @@
 # cross-check the pcap's J1939 identifiers with Wireshark's dissector, replay the log onto the
 # virtual transport. Needs $EHSTEER; run from the repository root. Ends with "N passed, M failed".
 set -u
-passed=0
-failed=0
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
-check() {
-  if eval "$2"; then echo "ok   $1"; passed=$((passed + 1)); else echo "FAIL $1"; failed=$((failed + 1)); fi
-}
+source "$(dirname "${BASH_SOURCE[0]}")/check.sh"
 
 scenario=scenarios/thesis/hil-sine-p-dt-db-sf.toml
 log="$out/run.log"
@@ -172,5 +166,4 @@ check "unknown transport exits 2 naming it" "[ $rc -eq 2 ] && grep -q 'nowhere:0
 "$EHSTEER" can replay "$log" --fast --speed 2 --to virtual 2> /dev/null; rc=$?
 check "--fast and --speed exclude each other" "[ $rc -eq 2 ]"
 
-echo "$passed passed, $failed failed"
-[ $failed -eq 0 ]
+finish

@@ -1,10 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end checks of the ehsteer CLI, run the way a user runs it. Needs $EHSTEER.
 set -u
-fail=0
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
-check() { if eval "$2"; then echo "ok   $1"; else echo "FAIL $1"; fail=1; fi; }
+source "$(dirname "${BASH_SOURCE[0]}")/check.sh"
 
 "$EHSTEER" run scenarios/thesis/hil-sine-p-dt-db.toml --out "$out" --json > "$out/stdout.json" 2> "$out/stderr"
 rc=$?
@@ -47,5 +44,4 @@ check "reproduce compares EPS and EHPV on the field tests" "grep -q '^path-test1
 check "reproduce writes an HTML report with plots" "grep -q '<img' $out/rep/index.html"
 check "reproduce shows progress on stderr" "grep -q '\[1/' $out/rep.err"
 
-[ $fail -eq 0 ] && echo "cli: all checks passed"
-exit $fail
+finish

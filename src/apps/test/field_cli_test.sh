@@ -5,13 +5,7 @@
 # Wireshark's J1939 dissector), and the errors of a bad path file. Needs $EHSTEER; run from the
 # repository root. Ends with "N passed, M failed".
 set -u
-passed=0
-failed=0
-out=$(mktemp -d)
-trap 'rm -rf "$out"' EXIT
-check() {
-  if eval "$2"; then echo "ok   $1"; passed=$((passed + 1)); else echo "FAIL $1"; failed=$((failed + 1)); fi
-}
+source "$(dirname "${BASH_SOURCE[0]}")/check.sh"
 
 # --- the example: two rows and a headland from a GeoJSON file ------------------------------------
 poly=scenarios/examples/field-polyline.toml
@@ -177,5 +171,4 @@ check "a GeoJSON Point instead of a LineString exits 2 naming the file and LineS
   "[ $rc -eq 2 ] && grep -q 'point.geojson' $out/err && grep -q 'LineString' $out/err"
 check "a bad path file leaves no outputs" "[ ! -e $out/bad ]"
 
-echo "$passed passed, $failed failed"
-[ $failed -eq 0 ]
+finish

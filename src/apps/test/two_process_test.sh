@@ -7,11 +7,9 @@
 # once, and both results are printed.
 set -u
 scenario=scenarios/thesis/hil-sine-p-dt-db-sf.toml
-out=$(mktemp -d)
+source "$(dirname "${BASH_SOURCE[0]}")/check.sh"
 ecu_pid=""
 trap '[ -n "$ecu_pid" ] && kill $ecu_pid 2>/dev/null; rm -rf "$out"' EXIT
-passed=0; failed=0
-check() { if eval "$2"; then echo "ok   $1"; passed=$((passed + 1)); else echo "FAIL $1"; failed=$((failed + 1)); fi; }
 
 # Ten periods of the sine: the RMS of a stick-slip loop varies from run to run over fewer.
 "$EHSTEER" run "$scenario" --set duration_s=41 --out "$out/inproc" --json > "$out/inproc.json"
@@ -62,5 +60,4 @@ if [ "${EHSTEER_SANITIZED:-0}" = 1 ]; then
 else
   check "RMS angle error agrees with the in-process run within 10 %" "[ \"\$(cat $d/verdict)\" = ok ]"
 fi
-echo "$passed passed, $failed failed"
-[ $failed -eq 0 ]
+finish
