@@ -51,7 +51,13 @@ int CmdRun(const std::string& file, const std::vector<std::string>& sets, const 
   for (auto* sink : recorder.Sinks()) s.sim.sinks.push_back(sink);
   RunOptions ro;
   ro.out_dir = out;
-  if (s.sim.duration_s >= 30.0 && !json) ro.progress = ProgressLine;
+  if (s.sim.duration_s >= 30.0 && !json) {
+    const bool path = s.sim.field.enabled && s.sim.field.path.kind != sim::PathKind::kNone;
+    ro.progress = path ? sim::ProgressFn([](double done, double) {
+      std::cerr << fmt::format("\r  simulated {:.0f} s (a path run ends at the path's end)", done) << std::flush;
+    })
+                       : sim::ProgressFn(ProgressLine);
+  }
   const auto r = RunScenario(s, ro);
   if (ro.progress) std::cerr << "\n";  // a path run may end before its duration_s
   recorder.Finish();

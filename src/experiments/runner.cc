@@ -199,16 +199,17 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
 
   std::vector<nlohmann::json> rep_metrics;
   nlohmann::json rep_docs = nlohmann::json::array();
+  double simulated_before = 0.0;
   for (int i = 0; i < reps; ++i) {
     sim::SimConfig cfg = RepetitionConfig(sc, i);
     if (i > 0) cfg.sinks.clear();  // CAN logs and captures record the first repetition
     sim::ProgressFn progress;
-    if (opt.progress) {
+    if (opt.progress) {  // (simulated so far over all repetitions, the most it can be)
       const double total = cfg.duration_s * reps;
-      const double offset = cfg.duration_s * i;
-      progress = [&opt, total, offset](double done, double) { opt.progress(offset + done, total); };
+      progress = [&opt, total, simulated_before](double done, double) { opt.progress(simulated_before + done, total); };
     }
     sim::SimResult r = sim::RunSimulation(cfg, progress);
+    simulated_before += r.duration_s;
     const std::string csv = RepCsvPath(base, i);
     std::vector<double> tracking;  // the true signed error of every sample, for the CSV and plot
     if (has_path && !r.series.x_m.empty()) {
