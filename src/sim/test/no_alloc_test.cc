@@ -9,6 +9,7 @@
 
 #include "control/steering_controller.h"
 #include "plant/steering_plant.h"
+#include "sim/hil_simulation.h"
 
 
 namespace ehsteer {
@@ -33,6 +34,38 @@ TEST(NoAllocationTest, PlantStepAllocatesNothing) {
     p.Step(in, static_cast<TimeNs>(i) * 100'000, 1e-4);
   }
   EXPECT_EQ(testing::AllocationCount(), before);
+}
+
+// The whole field loop - tractor, GNSS/INS node, path tracker, steering ECU, PVED-CC, plant,
+// both buses - allocates nothing once running (the set-up and the log are outside the loop).
+TEST(NoAllocationTest, FieldLoopAllocatesNothingOnceRunning) {
+  sim::SimConfig c;
+  c.ecu.controller.dead_time_enabled = true;
+  c.ecu.controller.static_friction_enabled = true;
+  c.ecu.controller.low_pass_enabled = true;
+  c.load.kind = sim::LoadKind::kField;
+  c.field.enabled = true;
+  c.field.speed_kmh = 5.5;
+  c.field.tractor.disturbances_enabled = true;
+  c.field.path.kind = sim::PathKind::kTest1;
+  can::VirtualBus bus1(sim::ChannelParams(1));
+  can::VirtualBus bus2(sim::ChannelParams(2));
+  sim::HilRig rig(c, bus1, bus2, /*with_ecu=*/true);
+  const TimeNs dt = rig.step_ns();
+  auto run = [&](TimeNs from, TimeNs to) {
+    for (TimeNs t = from; t < to; t += kNsPerMs) {
+      bus1.AdvanceTo(t);
+      bus2.AdvanceTo(t);
+      rig.ServiceNodes(t);
+      for (TimeNs s = 0; s < kNsPerMs; s += dt) rig.StepPlant(t + s);
+    }
+  };
+  run(0, 2 * kNsPerS);  // address claims, first fixes, engagement
+  ASSERT_TRUE(rig.tracker()->status().tracking);
+  const long before = testing::AllocationCount();
+  run(2 * kNsPerS, 20 * kNsPerS);
+  EXPECT_EQ(testing::AllocationCount(), before);
+  EXPECT_GT(rig.tracker()->status().updates, 150u);
 }
 
 }  // namespace
