@@ -34,3 +34,11 @@ add_test(NAME field_cli_tests
   COMMAND ${CMAKE_COMMAND} -E env EHSTEER=$<TARGET_FILE:ehsteer>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test/field_cli_test.sh
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# `ehsteer tracker` with `ehsteer ecu` and `ehsteer plant --no-tracker`: a field run as three
+# real-time processes.
+add_test(NAME field_process_tests
+  COMMAND ${CMAKE_COMMAND} -E env EHSTEER=$<TARGET_FILE:ehsteer>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/test/field_process_test.sh
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(field_process_tests PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)

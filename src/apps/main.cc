@@ -7,6 +7,7 @@
 //   ehsteer keys [FILE]
 //   ehsteer bench [--json] [--seconds S] [--field-seconds S]
 //   ehsteer ecu|plant --config FILE --can1 SPEC --can2 SPEC [--duration S] [--sched-fifo] ...
+//   ehsteer tracker --config FILE --can1 SPEC [--duration S] [--sched-fifo] [--log FILE]
 //   ehsteer can decode FILE [--limit N]
 //   ehsteer can replay FILE [--speed X | --fast] --to TRANSPORT [--interface NAME]
 // Exit codes: 0 ok, 1 a run failed, 2 bad input (the message names the file, key and value).
@@ -197,6 +198,16 @@ int main(int argc, char** argv) {
     c->add_flag("--sched-fifo", proc.sched_fifo, "ask for SCHED_FIFO (needs CAP_SYS_NICE)");
   }
   ecu_cmd->add_option("--log", proc.log_path, "CSV log of state, target, measured angle, set-point");
+  plant_cmd->add_flag("--no-tracker", proc.no_tracker,
+                      "field scenario: leave the path tracking to a separate `ehsteer tracker`");
+  auto* tracker_cmd =
+      app.add_subcommand("tracker", "run the path tracker as a real-time process (GNSS frames in, steering commands out)");
+  tracker_cmd->add_option("--config", proc.config, "field scenario: [path], [tracker], [tractor], [field] origin")->required();
+  tracker_cmd->add_option("--can1", proc.can1, "channel 1 transport: udp:127.0.0.1:LOCAL,PEER... or socketcan:IFACE")
+      ->required();
+  tracker_cmd->add_option("--duration", proc.duration_s, "seconds to run (default: until the path's end or SIGINT)");
+  tracker_cmd->add_flag("--sched-fifo", proc.sched_fifo, "ask for SCHED_FIFO (needs CAP_SYS_NICE)");
+  tracker_cmd->add_option("--log", proc.log_path, "CSV log of s, lateral deviation, heading error, target");
   plant_cmd->add_option("--out", proc.out_dir, "output folder for the run's CSV and metrics JSON");
   plant_cmd->add_flag("--json", proc.json, "print the metrics JSON at the end");
 
@@ -259,6 +270,7 @@ int main(int argc, char** argv) {
     }
     if (*ecu_cmd) return ehsteer::apps::RunEcuProcess(proc, std::cout);
     if (*plant_cmd) return ehsteer::apps::RunPlantProcess(proc, std::cout);
+    if (*tracker_cmd) return ehsteer::apps::RunTrackerProcess(proc, std::cout);
     if (*bench) {
       RequireInRange("--seconds", bench_s, 1.0, 36000.0);
       RequireInRange("--field-seconds", bench_field_s, 0.0, 36000.0);

@@ -11,7 +11,9 @@
 
 #include "can/transport.h"
 #include "common/error.h"
+#include "common/units.h"
 #include "ecu/realtime_loop.h"
+#include "ecu/path_tracker_node.h"
 #include "ecu/steering_ecu.h"
 #include "experiments/runner.h"
 #include "experiments/scenario.h"
@@ -98,6 +100,69 @@ int RunEcuProcess(const ProcessOptions& o, std::ostream& out) {
   return 0;
 }
 
+int RunTrackerProcess(const ProcessOptions& o, std::ostream& out) {
+  experiments::Scenario sc = experiments::LoadScenario(o.config);
+  const auto& f = sc.sim.field;
+  if (!f.enabled || f.path.kind == sim::PathKind::kNone) {
+    ThrowConfigError("path.kind", "\"none\"", "the tracker needs a field scenario with a path ([field] enabled, [path])");
+  }
+  ecu::PathTrackerConfig tc = f.tracker;
+  tc.wheelbase_m = f.tractor.wheelbase_m;
+  tc.antenna_forward_m = f.tractor.antenna_forward_m;
+  tc.antenna_height_m = f.tractor.antenna_height_m;
+  tc.ecu_address = sc.sim.ecu.address;
+  const guidance::Path path = sim::BuildPath(f);
+  auto ch1 = Open("--can1", o.can1);
+  ecu::PathTrackerNode tracker(tc, path, f.Frame(), *ch1);
+  std::ofstream log;
+  if (!o.log_path.empty()) {
+    log.open(o.log_path);
+    if (!log) ThrowConfigError("--log", o.log_path, "cannot write");
+    log << "time_s,tracking,finished,s_m,lateral_m,heading_error_deg,target_deg,updates\n";
+  }
+  out << fmt::format("ehsteer tracker: {} ({}, path {:.1f} m, origin {:.6f} {:.6f}), can1 {}, output {}\n", o.config,
+                     ecu::ToString(tc.law), path.length_m(), f.origin_lat_deg, f.origin_lon_deg, o.can1,
+                     ecu::ToString(tc.output))
+      << std::flush;
+  MaybeSchedFifo(o.sched_fifo, out);
+  InstallSignalHandlers();
+  ecu::RealTimeLoop loop(kNsPerMs);
+  const TimeNs end = o.duration_s > 0 ? loop.start_ns() + FromSeconds(o.duration_s) : 0;
+  TimeNs next_status = loop.start_ns() + kNsPerS;
+  TimeNs next_log = loop.start_ns();
+  TimeNs finished_at = 0;
+  while (!g_stop) {
+    const TimeNs now = loop.WaitNext();
+    if (end && now >= end) break;
+    tracker.Tick(ecu::MonotonicNs());
+    const auto& st = tracker.status();
+    if (log.is_open() && now >= next_log) {
+      next_log += 10 * kNsPerMs;
+      log << fmt::format("{:.3f},{},{},{:.3f},{:.4f},{:.3f},{:.3f},{}\n", ToSeconds(now - loop.start_ns()),
+                         st.tracking ? 1 : 0, st.finished ? 1 : 0, st.s_m, st.lateral_m,
+                         st.heading_error_rad * 180.0 / kPi, st.target_deg, st.updates);
+    }
+    if (now >= next_status) {
+      next_status += kNsPerS;
+      out << fmt::format("[{:6.1f} s] {} s {:7.2f} m lateral {:+.3f} m heading {:+.2f} deg target {:+6.2f} deg "
+                         "updates {} malformed {} max-late {:.0f} us\n",
+                         ToSeconds(now - loop.start_ns()),
+                         st.finished ? "finished" : (st.tracking ? "tracking" : "waiting for GNSS"), st.s_m,
+                         st.lateral_m, st.heading_error_rad * 180.0 / kPi, st.target_deg, st.updates,
+                         st.malformed_frames, ToSeconds(loop.lateness().max_ns) * 1e6)
+          << std::flush;
+    }
+    // At the path's end keep sending "auto-steer off" for half a second, then stop.
+    if (st.finished && finished_at == 0) finished_at = now;
+    if (finished_at && now - finished_at > 500 * kNsPerMs) break;
+  }
+  log.flush();
+  out << (tracker.status().finished ? "path finished\n" : "stopped before the path's end\n")
+      << "schedule: " << loop.lateness().ToString() << "\n"
+      << fmt::format("periods more than 1 ms late: {}\n", loop.lateness().Over(kNsPerMs));
+  return 0;
+}
+
 int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
   experiments::Scenario sc = experiments::LoadScenario(o.config);
   if (o.duration_s > 0) sc.sim.duration_s = o.duration_s;
@@ -109,7 +174,7 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
   can::VirtualBus bus2(sim::ChannelParams(2));
   sim::TransportBridge bridge1(bus1, *ch1);
   sim::TransportBridge bridge2(bus2, *ch2);
-  sim::HilRig rig(sc.sim, bus1, bus2, /*with_ecu=*/false);
+  sim::HilRig rig(sc.sim, bus1, bus2, /*with_ecu=*/false, /*with_tracker=*/!o.no_tracker);
   sim::SimResult result;
   result.series.Reserve(static_cast<std::size_t>(sc.sim.duration_s / sc.sim.log_period_s) + 2, sc.sim.field.enabled);
   out << fmt::format("ehsteer plant: {} for {} s, can1 {}, can2 {}\n", o.config, sc.sim.duration_s, o.can1, o.can2)
@@ -177,7 +242,17 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
   if (o.json) {
     out << doc.dump() << "\n";
   } else {
-    out << fmt::format("rms_angle_error_deg {:.4f}\n", doc["metrics"]["rms_angle_error_deg"].get<double>())
+    const auto& m = doc["metrics"];
+    auto show = [&m](const char* key) {
+      return m.contains(key) && m[key].is_number() ? fmt::format("{:.4f}", m[key].get<double>()) : std::string("n/a");
+    };
+    out << "rms_angle_error_deg " << show("rms_angle_error_deg")
+        << (m.contains("rms_angle_error_deg") && m["rms_angle_error_deg"].is_number() ? "" : " (the target is sent by another process)") << "\n";
+    if (sc.sim.field.enabled) {
+      out << "rms_tracking_error_straight_m " << show("rms_tracking_error_straight_m") << "\n"
+          << "rms_tracking_error_curve_m " << show("rms_tracking_error_curve_m") << "\n";
+    }
+    out
         << "schedule: " << loop.lateness().ToString() << "\n"
         << "wrote " << base << ".json, " << base << ".csv\n";
   }

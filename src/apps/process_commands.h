@@ -3,6 +3,12 @@
 // simulation.
 //   ehsteer ecu   --config FILE --can1 SPEC --can2 SPEC [--duration S] [--sched-fifo] [--log FILE]
 //   ehsteer plant --config FILE --can1 SPEC --can2 SPEC [--duration S] [--sched-fifo] [--out DIR]
+//                 [--no-tracker]
+//   ehsteer tracker --config FILE --can1 SPEC [--duration S] [--sched-fifo] [--log FILE]
+// `tracker` is the path tracker of a field scenario (`[path]`, `[tracker]`, `[tractor]` antenna
+// and wheelbase, `[field]` origin): it reads the GNSS/INS receiver's NMEA 2000 frames on channel
+// 1 - a real receiver on a tractor, or `ehsteer plant --no-tracker` - and sends Target Angle or
+// Guidance System Command to the steering ECU.
 // Both run a 1 ms loop on CLOCK_MONOTONIC with absolute deadlines, print a one-line status every
 // second, report the histogram of wake-up lateness at the end, and stop cleanly on SIGINT /
 // SIGTERM (logs flushed, partial results written).
@@ -22,9 +28,11 @@ struct ProcessOptions {
   std::string log_path;     ///< ecu: CSV log
   std::string out_dir = "out";  ///< plant: CSV + metrics JSON
   bool json = false;
+  bool no_tracker = false;  ///< plant: a separate `ehsteer tracker` steers the field run
 };
 
 int RunEcuProcess(const ProcessOptions& options, std::ostream& out);
 int RunPlantProcess(const ProcessOptions& options, std::ostream& out);
+int RunTrackerProcess(const ProcessOptions& options, std::ostream& out);
 
 }  // namespace ehsteer::apps

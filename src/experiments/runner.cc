@@ -1,5 +1,6 @@
 #include "experiments/runner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -92,12 +93,14 @@ nlohmann::json ComputeMetrics(const Scenario& sc, const sim::SimResult& r) {
   const auto& target = sc.sim.target;
   // With a path the tracker sets the target: the test-signal metrics do not apply.
   const bool tracking = sc.sim.field.enabled && sc.sim.field.path.kind != sim::PathKind::kNone;
-  const bool step = !tracking && target.kind == sim::TargetKind::kStep;
-  const bool sine = !tracking && target.kind == sim::TargetKind::kSine;
+  // A plant whose target comes from another process (`ehsteer plant --no-tracker`) logs it as NaN.
+  const bool have_target = std::all_of(s.target_deg.begin(), s.target_deg.end(), [](double v) { return std::isfinite(v); });
+  const bool step = have_target && !tracking && target.kind == sim::TargetKind::kStep;
+  const bool sine = have_target && !tracking && target.kind == sim::TargetKind::kSine;
   nlohmann::json m;
   const double window = step ? target.start_s : sc.metrics_start_s;
   const std::size_t i0 = FirstIndexAtOrAfter(s.t_s, window);
-  m["rms_angle_error_deg"] = RmsError(s.target_deg, s.measured_deg, i0);
+  m["rms_angle_error_deg"] = have_target ? nlohmann::json(RmsError(s.target_deg, s.measured_deg, i0)) : nlohmann::json(nullptr);
   m["first_motion_s"] = step || sine ? Opt(FirstMotionS(s.t_s, s.measured_deg, target.start_s,
                                                         sc.first_motion_threshold_deg))
                                      : nlohmann::json(nullptr);

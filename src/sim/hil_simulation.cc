@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "can/messages.h"
 #include "can/virtual_bus.h"
@@ -113,7 +114,8 @@ class TargetSourceNode {
   TimeNs next_ = 0;
 };
 
-HilRig::HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& bus2, bool with_ecu)
+HilRig::HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& bus2, bool with_ecu,
+               bool with_tracker)
     : config_(config),
       ehpv_(config.system == SteeringSystem::kEhpv),
       target_port_(bus1),
@@ -164,7 +166,8 @@ HilRig::HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& 
   tractor_ = std::make_unique<vehicle::Tractor>(field.tractor, start);
   gnss_port_ = std::make_unique<can::VirtualBusPort>(bus1);
   gnss_ = std::make_unique<ecu::GnssNode>(field.gnss, frame, *gnss_port_);
-  if (!path.empty()) {
+  external_tracker_ = !path.empty() && !with_tracker;
+  if (!path.empty() && with_tracker) {
     ecu::PathTrackerConfig tc = field.tracker;
     tc.wheelbase_m = field.tractor.wheelbase_m;  // the tracker knows the tractor it steers
     tc.antenna_forward_m = field.tractor.antenna_forward_m;
@@ -176,6 +179,7 @@ HilRig::HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& 
 }
 
 double HilRig::TargetDeg(TimeNs now) const {
+  if (external_tracker_) return std::numeric_limits<double>::quiet_NaN();  // not known here
   return tracker_ ? tracker_->status().target_deg : config_.target.At(ToSeconds(now));
 }
 
@@ -218,7 +222,7 @@ HilRig::~HilRig() = default;
 
 void HilRig::ServiceNodes(TimeNs now) {
   if (tractor_) ServiceField(now);
-  if (!tracker_) target_->Tick(now);
+  if (!tracker_ && !external_tracker_) target_->Tick(now);
   // The ECU's control runs 1 ms after the sensor samples: unsynchronised nodes.
   if (ecu_ && now >= ecu_phase_ns_) ecu_->Tick(now);
   pved_.Tick(now);

@@ -106,7 +106,11 @@ struct SimResult {
 class TargetSourceNode;
 class HilRig {
  public:
-  HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& bus2, bool with_ecu);
+  /// with_ecu: the steering ECU runs here (false: in another process). with_tracker: with a
+  /// field path, the path tracker runs here (false: another process tracks; this rig then sends
+  /// no target at all and logs the target as NaN).
+  HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& bus2, bool with_ecu,
+         bool with_tracker = true);
   ~HilRig();
   void ServiceNodes(TimeNs now);
   const plant::SteeringPlantOutputs& StepPlant(TimeNs now);
@@ -147,6 +151,7 @@ class HilRig {
   std::unique_ptr<vehicle::Tractor> tractor_;
   std::unique_ptr<ecu::GnssNode> gnss_;
   std::unique_ptr<ecu::PathTrackerNode> tracker_;
+  bool external_tracker_ = false;
   TimeNs last_field_ = -1;
   double distance_m_ = 0.0;
   double load_factor_ = 0.0;  ///< ground-roughness variation of the steering load (Gauss-Markov)

@@ -171,4 +171,9 @@ check "a GeoJSON Point instead of a LineString exits 2 naming the file and LineS
   "[ $rc -eq 2 ] && grep -q 'point.geojson' $out/err && grep -q 'LineString' $out/err"
 check "a bad path file leaves no outputs" "[ ! -e $out/bad ]"
 
+# --- the tracker process refuses a scenario without a path -----------------------------------
+"$EHSTEER" tracker --config scenarios/thesis/hil-sine-p.toml --can1 udp:127.0.0.1:23991,23992 \
+  > "$out/trk.txt" 2> "$out/trk.err"; rc=$?
+check "tracker without a path exits 2 naming path.kind" "[ $rc -eq 2 ] && grep -q 'path.kind' $out/trk.err"
+
 finish
