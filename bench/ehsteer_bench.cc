@@ -44,6 +44,31 @@ void BM_HilSineClosedLoop10s(benchmark::State& state) {
 }
 BENCHMARK(BM_HilSineClosedLoop10s)->Unit(benchmark::kMillisecond);
 
+// Path tracking on the field: the whole Test 2 line at 5.5 km/h (65.5 s simulated): tractor,
+// GNSS/INS node, chained-form tracker, EHPV with the full controller, field load.
+void BM_FieldTest2PathTracking(benchmark::State& state) {
+  sim::SimConfig c;
+  c.pump_flow_lpm = 12.0;
+  c.ecu.controller.dead_time_enabled = true;
+  c.ecu.controller.dead_band_enabled = true;
+  c.ecu.controller.static_friction_enabled = true;
+  c.ecu.controller.low_pass_enabled = true;
+  c.load.kind = sim::LoadKind::kField;
+  c.field.enabled = true;
+  c.field.speed_kmh = 5.5;
+  c.field.tractor.disturbances_enabled = true;
+  c.field.path.kind = sim::PathKind::kTest2;
+  c.duration_s = 90.0;
+  double simulated = 0.0;
+  for (auto _ : state) {
+    const auto r = sim::RunSimulation(c);
+    if (!r.path_completed) state.SkipWithError("the path was not completed");
+    simulated += r.duration_s;
+  }
+  state.counters["realtime_factor"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_FieldTest2PathTracking)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -84,12 +84,11 @@ void GnssNode::Tick(TimeNs now, const GnssTruth& truth) {
   }
   if (now >= next_publish_ && claim_.CanSend(now)) {
     next_publish_ = now + config_.publish_period_ns;
-    Publish(now, truth);
+    Publish(now);
   }
 }
 
-void GnssNode::Publish(TimeNs now, const GnssTruth& truth) {
-  (void)truth;
+void GnssNode::Publish(TimeNs now) {
   const std::uint8_t sa = claim_.address();
   const std::uint8_t sid = sid_;
   sid_ = static_cast<std::uint8_t>((sid_ + 1) % 253);  // 253..255 are reserved / NA

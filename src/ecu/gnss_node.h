@@ -69,7 +69,7 @@ class GnssNode {
     double north_m = 0.0;
   };
   vehicle::Enu DeadReckoned() const;
-  void Publish(TimeNs now, const GnssTruth& truth);
+  void Publish(TimeNs now);
 
   GnssNodeConfig config_;
   vehicle::LocalFrame frame_;
