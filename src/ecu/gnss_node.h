@@ -30,7 +30,8 @@ struct GnssNodeConfig {
   std::uint8_t address = kGnssAddress;
   can::Name name{.identity_number = 0x1D, .manufacturer_code = 0x7FD, .function = 0x82,
                  .device_class = 0, .industry_group = 0, .self_configurable_address = false};
-  TimeNs publish_period_ns = 100 * kNsPerMs;  ///< 129025 and 127250 (database), 128259, 127257
+  /// 129025 and 127250 (database: 100 ms), 128259 and 127257 with them (ecu/network.h)
+  TimeNs publish_period_ns = Schedule(MessageId::kGnssPosition).period_ns;
   bool dead_reckoning = true;
   double speed_noise_std_mps = 0.01;  ///< Doppler speed over ground (project choice)
   void Validate() const;

@@ -1,7 +1,7 @@
 // The timing of the whole steering network in one place (STYLE.md 10; SYSTEM.md 7;
 // CAN-DATABASE.md). Every node takes its message periods and priorities from this table.
 //
-// Channel 1: 500 kbit/s (EPS, path tracker / target source, VT, GNSS, steering ECU).
+// Channel 1: 500 kbit/s (EPS, path tracker / target source, VT, GNSS/INS, steering ECU).
 // Channel 2: 250 kbit/s (EHPV PVED-CC, wheel-angle sensor, steering ECU).
 #pragma once
 
@@ -31,6 +31,10 @@ enum class MessageId {
   kGuidanceSystemCommand,
   kGuidanceMachineStatus,
   kAddressClaimed,
+  kGnssPosition,
+  kVesselHeading,
+  kSpeed,
+  kAttitude,
 };
 
 struct MessageSchedule {
@@ -60,6 +64,14 @@ inline constexpr std::array kNetworkSchedule = {
                     "steering ECU", 1, 3, 100 * kNsPerMs},
     MessageSchedule{MessageId::kAddressClaimed, "Address Claimed 60928 (on start / request)",
                     "every ISOBUS node", 0, 6, 0},
+    // The GNSS/INS receiver (NMEA 2000): the database's 100 ms for position and heading; speed
+    // and attitude (no period in the database) go with them, one set per publication.
+    MessageSchedule{MessageId::kGnssPosition, "GNSS Position Rapid Update 129025", "GNSS/INS", 1, 2,
+                    100 * kNsPerMs},
+    MessageSchedule{MessageId::kVesselHeading, "Vessel Heading 127250", "GNSS/INS", 1, 2,
+                    100 * kNsPerMs},
+    MessageSchedule{MessageId::kSpeed, "Speed 128259", "GNSS/INS", 1, 2, 100 * kNsPerMs},
+    MessageSchedule{MessageId::kAttitude, "Attitude 127257", "GNSS/INS", 1, 3, 100 * kNsPerMs},
 };
 
 constexpr const MessageSchedule& Schedule(MessageId id) {

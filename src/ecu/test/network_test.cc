@@ -2,13 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include "can/messages.h"
+
 namespace ehsteer::ecu {
 namespace {
 
 TEST(NetworkTest, EveryMessageIdHasExactlyOneScheduleRow) {
   for (auto id : {MessageId::kTargetAngle, MessageId::kSteeredWheelAngle, MessageId::kAuxValveCommand,
                   MessageId::kAuxValveEstimatedFlow, MessageId::kGuidanceSystemCommand,
-                  MessageId::kGuidanceMachineStatus, MessageId::kAddressClaimed}) {
+                  MessageId::kGuidanceMachineStatus, MessageId::kAddressClaimed, MessageId::kGnssPosition,
+                  MessageId::kVesselHeading, MessageId::kSpeed, MessageId::kAttitude}) {
     int rows = 0;
     for (const auto& m : kNetworkSchedule) rows += m.id == id;
     EXPECT_EQ(rows, 1);
@@ -18,6 +21,15 @@ TEST(NetworkTest, EveryMessageIdHasExactlyOneScheduleRow) {
 
 TEST(NetworkTest, ValveCommandsAreAtLeastTenMillisecondsApart) {
   EXPECT_GE(Schedule(MessageId::kAuxValveCommand).period_ns, 10 * kNsPerMs);
+}
+
+TEST(NetworkTest, TheGnssRowsAgreeWithTheDatabase) {
+  EXPECT_EQ(Schedule(MessageId::kGnssPosition).period_ns, can::kGnssPositionPeriodNs);
+  EXPECT_EQ(Schedule(MessageId::kGnssPosition).priority, can::kGnssPositionPriority);
+  EXPECT_EQ(Schedule(MessageId::kVesselHeading).period_ns, can::kVesselHeadingPeriodNs);
+  EXPECT_EQ(Schedule(MessageId::kVesselHeading).priority, can::kVesselHeadingPriority);
+  EXPECT_EQ(Schedule(MessageId::kSpeed).priority, can::kSpeedPriority);
+  EXPECT_EQ(Schedule(MessageId::kAttitude).priority, can::kAttitudePriority);
 }
 
 }  // namespace
