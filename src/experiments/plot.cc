@@ -282,8 +282,14 @@ std::string BuildBarChartScript(const std::string& title, const std::string& yla
                                 const std::vector<std::string>& labels,
                                 const std::vector<std::string>& series_names,
                                 const std::vector<std::vector<double>>& values,
-                                const std::string& output_path) {
+                                const std::string& output_path,
+                                const std::vector<std::vector<double>>& errors) {
   RequireOutputPath(output_path);
+  const bool with_errors = !errors.empty();
+  if (with_errors && errors.size() != values.size()) {
+    ThrowConfigError("errors.size()", fmt::format("{}", errors.size()),
+                     fmt::format("must equal values.size() = {} (or be empty)", values.size()));
+  }
   if (labels.empty()) ThrowConfigError("labels.size()", "0", "needs at least one label");
   if (series_names.empty()) {
     ThrowConfigError("series_names.size()", "0", "needs at least one series");
@@ -299,10 +305,16 @@ std::string BuildBarChartScript(const std::string& title, const std::string& yla
       ThrowConfigError(fmt::format("values[{}].size()", i), fmt::format("{}", values[i].size()),
                        fmt::format("must equal series_names.size() = {}", series_names.size()));
     }
-    for (const double v : values[i]) {
+    if (with_errors && errors[i].size() != values[i].size()) {
+      ThrowConfigError(fmt::format("errors[{}].size()", i), fmt::format("{}", errors[i].size()),
+                       fmt::format("must equal values[{}].size() = {}", i, values[i].size()));
+    }
+    for (std::size_t j = 0; j < values[i].size(); ++j) {
+      const double v = values[i][j];
       if (!std::isfinite(v)) continue;
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
+      const double e = with_errors && std::isfinite(errors[i][j]) ? std::fabs(errors[i][j]) : 0.0;
+      lo = std::min(lo, v - e);
+      hi = std::max(hi, v + e);
     }
   }
 
@@ -312,7 +324,8 @@ std::string BuildBarChartScript(const std::string& title, const std::string& yla
   s += "set title " + GnuplotString(title) + "\n";
   s += "set ylabel " + GnuplotString(ylabel) + "\n";
   s += "set style data histograms\n";
-  s += "set style histogram clustered gap 1\n";
+  // With errors: each bar carries a +-error whisker (e.g. the spread over repetitions).
+  s += with_errors ? "set style histogram errorbars gap 1 lw 1\n" : "set style histogram clustered gap 1\n";
   s += "set style fill solid 0.8 border -1\n";
   s += "set grid ytics\n";
   s += "set key outside top center horizontal\n";
@@ -336,8 +349,13 @@ std::string BuildBarChartScript(const std::string& title, const std::string& yla
     std::replace(label.begin(), label.end(), '\n', ' ');
     std::replace(label.begin(), label.end(), '\r', ' ');
     s += "\"" + label + "\"";
-    for (const double v : values[i]) {
+    for (std::size_t j = 0; j < values[i].size(); ++j) {
+      const double v = values[i][j];
       s += std::isfinite(v) ? fmt::format(" {}", v) : std::string(" ?");
+      if (with_errors) {
+        const double e = errors[i][j];
+        s += std::isfinite(e) && std::isfinite(v) ? fmt::format(" {}", std::fabs(e)) : std::string(" 0");
+      }
     }
     s += "\n";
   }
@@ -345,8 +363,13 @@ std::string BuildBarChartScript(const std::string& title, const std::string& yla
   s += "plot ";
   for (std::size_t j = 0; j < series_names.size(); ++j) {
     if (j > 0) s += ", \\\n     ";
-    s += fmt::format("$bars using {}{} title {}", j + 2, j == 0 ? ":xtic(1)" : "",
-                     GnuplotString(series_names[j]));
+    if (with_errors) {
+      s += fmt::format("$bars using {}:{}{} title {}", 2 + 2 * j, 3 + 2 * j, j == 0 ? ":xtic(1)" : "",
+                       GnuplotString(series_names[j]));
+    } else {
+      s += fmt::format("$bars using {}{} title {}", j + 2, j == 0 ? ":xtic(1)" : "",
+                       GnuplotString(series_names[j]));
+    }
   }
   s += "\nset output\n";
   return s;
@@ -360,9 +383,10 @@ void RenderBarChart(const std::string& title, const std::string& ylabel,
                     const std::vector<std::string>& labels,
                     const std::vector<std::string>& series_names,
                     const std::vector<std::vector<double>>& values,
-                    const std::string& output_path) {
+                    const std::string& output_path,
+                    const std::vector<std::vector<double>>& errors) {
   RenderScript(output_path,
-               BuildBarChartScript(title, ylabel, labels, series_names, values, output_path));
+               BuildBarChartScript(title, ylabel, labels, series_names, values, output_path, errors));
 }
 
 }  // namespace ehsteer::experiments

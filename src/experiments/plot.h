@@ -82,11 +82,13 @@ void RenderPlot(const PlotSpec& spec);
 void PlotXY(const XYPlotSpec& spec);
 
 /// Renders clustered bars: values[i][j] is series j's value for labels[i]. A non-finite value
-/// draws no bar (a metric that does not exist for that run).
+/// draws no bar (a metric that does not exist for that run). errors, when given (same shape),
+/// draws a +-errors[i][j] whisker on each bar (non-finite: none).
 void RenderBarChart(const std::string& title, const std::string& ylabel,
                     const std::vector<std::string>& labels,
                     const std::vector<std::string>& series_names,
-                    const std::vector<std::vector<double>>& values, const std::string& output_path);
+                    const std::vector<std::vector<double>>& values, const std::string& output_path,
+                    const std::vector<std::vector<double>>& errors = {});
 
 /// The gnuplot scripts the functions above write (validated spec in, script text out).
 std::string BuildPlotScript(const PlotSpec& spec);
@@ -95,7 +97,8 @@ std::string BuildBarChartScript(const std::string& title, const std::string& yla
                                 const std::vector<std::string>& labels,
                                 const std::vector<std::string>& series_names,
                                 const std::vector<std::vector<double>>& values,
-                                const std::string& output_path);
+                                const std::string& output_path,
+                                const std::vector<std::vector<double>>& errors = {});
 
 /// A gnuplot double-quoted string literal holding `text` literally.
 std::string GnuplotString(std::string_view text);

@@ -53,15 +53,17 @@ ReportEntry CompareSystems(const std::vector<FieldPair>& pairs, const std::strin
   ReportEntry e;
   e.name = "EPS versus EHPV on the field (means of the repetitions)";
   std::vector<std::string> angle_labels, track_labels;
-  std::vector<std::vector<double>> angle_values, track_values;
+  std::vector<std::vector<double>> angle_values, track_values, angle_sd, track_sd;
   for (const auto& p : pairs) {
     angle_labels.push_back(p.test);
     angle_values.push_back({Num(p.eps["rms_angle_error_deg"]), Num(p.ehpv["rms_angle_error_deg"])});
+    angle_sd.push_back({Num(p.eps_sd["rms_angle_error_deg"]), Num(p.ehpv_sd["rms_angle_error_deg"])});
     for (const auto& [key, what] : {std::pair<std::string, std::string>{"rms_tracking_error_straight_m", "straights"},
                                     {"rms_tracking_error_curve_m", "curves"}}) {
       if (!p.eps[key].is_number() && !p.ehpv[key].is_number()) continue;
       track_labels.push_back(p.test + " " + what);
       track_values.push_back({Num(p.eps[key], 100.0), Num(p.ehpv[key], 100.0)});
+      track_sd.push_back({Num(p.eps_sd[key], 100.0), Num(p.ehpv_sd[key], 100.0)});
     }
     e.notes += fmt::format("{}: steered-angle RMS EPS {}, EHPV {}", p.test,
                            PlusMinus(p.eps, p.eps_sd, "rms_angle_error_deg", 1.0, "deg"),
@@ -82,12 +84,12 @@ ReportEntry CompareSystems(const std::vector<FieldPair>& pairs, const std::strin
   const std::string angle_plot = (fs::path(out_dir) / "field-rms-angle.svg").string();
   const std::string track_plot = (fs::path(out_dir) / "field-rms-tracking.svg").string();
   try {
-    RenderBarChart("RMS steered-angle error on the field", "RMS error (deg)", angle_labels, series,
-                   angle_values, angle_plot);
+    RenderBarChart("RMS steered-angle error on the field (whiskers: +- standard deviation)", "RMS error (deg)",
+                   angle_labels, series, angle_values, angle_plot, angle_sd);
     e.plots.push_back(fs::path(angle_plot).filename().string());
     if (!track_labels.empty()) {
-      RenderBarChart("RMS tracking error (SYSTEM.md 10)", "RMS error (cm)", track_labels, series,
-                     track_values, track_plot);
+      RenderBarChart("RMS tracking error, SYSTEM.md 10 (whiskers: +- standard deviation)", "RMS error (cm)",
+                     track_labels, series, track_values, track_plot, track_sd);
       e.plots.push_back(fs::path(track_plot).filename().string());
     }
   } catch (const std::exception& ex) {
@@ -213,7 +215,8 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
     }
   }
   std::erase_if(pairs, [](const FieldPair& p) { return p.eps.is_null() || p.ehpv.is_null(); });
-  if (!pairs.empty()) entries.push_back(CompareSystems(pairs, opt.out_dir, table));
+  // The thesis's headline comparison goes first in the report.
+  if (!pairs.empty()) entries.insert(entries.begin(), CompareSystems(pairs, opt.out_dir, table));
   std::string valve_plot;
   if (opt.progress) std::cerr << "valve identification at 9.5, 14.5, 19.3 L/min ...\n";
   ReportEntry valve;
@@ -261,18 +264,20 @@ std::vector<std::string> CompareScenarios(const std::vector<Scenario>& scenarios
   for (const auto& [key, label] : metrics) out << fmt::format(" {:>24}", label);
   out << "\n";
   std::vector<std::string> labels;
-  std::vector<std::vector<double>> values;
+  std::vector<std::vector<double>> values, spreads;
   for (const auto& [key, label] : metrics) {
-    std::vector<double> row;
+    std::vector<double> row, sd;
     bool any = false;
     for (const auto& r : runs) {
       const double k = key == "rms_angle_error_deg" ? 1.0 : 100.0;
       row.push_back(Num(r.doc["metrics"][key], k));
+      sd.push_back(Num(r.doc["metrics_spread"][key], k));
       any = any || r.doc["metrics"][key].is_number();
     }
     if (!any) continue;
     labels.push_back(label);
     values.push_back(row);
+    spreads.push_back(sd);
   }
   std::vector<std::string> names;
   for (std::size_t i = 0; i < runs.size(); ++i) {
@@ -288,7 +293,8 @@ std::vector<std::string> CompareScenarios(const std::vector<Scenario>& scenarios
   }
   std::vector<std::string> plots;
   const std::string bars = (fs::path(out_dir) / "compare-rms.svg").string();
-  RenderBarChart("RMS errors (mean of the repetitions)", "RMS error (deg or cm)", labels, names, values, bars);
+  RenderBarChart("RMS errors (mean of the repetitions; whiskers: +- standard deviation)", "RMS error (deg or cm)",
+                 labels, names, values, bars, spreads);
   plots.push_back(bars);
   const bool field = std::all_of(scenarios.begin(), scenarios.end(), [](const Scenario& s) { return s.sim.field.enabled; });
   if (field) {

@@ -112,6 +112,24 @@ TEST_F(PlotTest, RenderBarChartWritesSvg) {
   EXPECT_NE(ReadFile(output).find("<svg"), std::string::npos);
 }
 
+TEST_F(PlotTest, BarChartWithErrorsDrawsWhiskersFromValueErrorPairs) {
+  const std::string script = BuildBarChartScript("t", "y", {"a", "b"}, {"EPS", "EHPV"},
+                                                 {{1.0, 2.0}, {3.0, std::nan("")}}, "/tmp/x.svg",
+                                                 {{0.1, 0.2}, {0.3, 0.4}});
+  EXPECT_NE(script.find("set style histogram errorbars"), std::string::npos) << script;
+  EXPECT_NE(script.find("\"a\" 1 0.1 2 0.2\n"), std::string::npos) << script;
+  EXPECT_NE(script.find("\"b\" 3 0.3 ? 0\n"), std::string::npos) << script;  // no bar, no whisker
+  EXPECT_NE(script.find("using 2:3:xtic(1)"), std::string::npos) << script;
+  EXPECT_NE(script.find("using 4:5 title"), std::string::npos) << script;
+  EXPECT_THROW(BuildBarChartScript("t", "y", {"a"}, {"s"}, {{1.0}}, "/tmp/x.svg", {{0.1, 0.2}}), ConfigError);
+  if (GnuplotAvailable()) {
+    const std::string output = (dir_ / "rms-errors.svg").string();
+    RenderBarChart("t", "y", {"a", "b"}, {"EPS", "EHPV"}, {{1.0, 2.0}, {3.0, std::nan("")}}, output,
+                   {{0.1, 0.2}, {0.3, 0.4}});
+    EXPECT_NE(ReadFile(output).find("<svg"), std::string::npos);
+  }
+}
+
 TEST_F(PlotTest, GnuplotFailureThrowsNamingCommandAndExitStatus) {
   EHSTEER_REQUIRE_GNUPLOT();
   PlotSpec spec = TwoPanelSpec("bad.svg");
