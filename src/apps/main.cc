@@ -90,6 +90,11 @@ int CmdRun(const std::string& file, const std::vector<std::string>& sets, const 
   for (const auto& path : recorder.Paths()) std::cout << ", " << path;
   std::cout << "\n";
   if (!r.plot_error.empty()) std::cerr << "warning: plot not drawn: " << r.plot_error << "\n";
+  if (r.doc["run"].contains("path_completed") && r.doc["run"]["path_completed"] == false) {
+    std::cerr << fmt::format("warning: the run stopped at duration_s = {} before the path's end; its metrics "
+                             "cover the part driven (raise duration_s)\n",
+                             s.sim.duration_s);
+  }
   return 0;
 }
 
