@@ -1,5 +1,10 @@
 #include "experiments/scenario.h"
 
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "common/error.h"
@@ -78,6 +83,27 @@ TEST(ScenarioTest, EveryListedKeyCanBeSetToItsOwnValue) {
     EXPECT_NO_THROW(ApplySetting(s, k.key + "=" + (k.type == "string" ? "\"" + k.value + "\"" : k.value)))
         << k.key;
   }
+}
+
+}  // namespace
+}  // namespace ehsteer::experiments
+
+namespace ehsteer::experiments {
+namespace {
+
+// docs/scenarios.md documents every key `ehsteer keys` lists (as `key` in a table).
+TEST(ScenarioKeysDocTest, EveryKeyIsInDocsScenarios) {
+  std::ifstream in(std::string(EHSTEER_SOURCE_DIR) + "/docs/scenarios.md");
+  ASSERT_TRUE(in) << "docs/scenarios.md not found";
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string doc = ss.str();
+  Scenario s = ParseScenario("", "built-in");
+  std::vector<std::string> missing;
+  for (const auto& k : ListKeys(s)) {
+    if (doc.find("`" + k.key + "`") == std::string::npos) missing.push_back(k.key);
+  }
+  EXPECT_TRUE(missing.empty()) << "undocumented keys: " << ::testing::PrintToString(missing);
 }
 
 }  // namespace
