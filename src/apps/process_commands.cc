@@ -41,6 +41,16 @@ std::unique_ptr<can::CanPort> Open(const std::string& field, const std::string& 
   return port;
 }
 
+// The --log CSV of a real-time process, with its header; none when no path is given.
+std::ofstream OpenLog(const std::string& path, const char* header) {
+  std::ofstream log;
+  if (path.empty()) return log;
+  log.open(path);
+  if (!log) ThrowConfigError("--log", path, "cannot write");
+  log << header << "\n";
+  return log;
+}
+
 void MaybeSchedFifo(bool want, std::ostream& out) {
   if (!want) return;
   std::string why;
@@ -59,12 +69,7 @@ int RunEcuProcess(const ProcessOptions& o, std::ostream& out) {
   auto ch1 = Open("--can1", o.can1);
   auto ch2 = Open("--can2", o.can2);
   ecu::SteeringEcu steering(sc.sim.ecu, *ch1, *ch2);
-  std::ofstream log;
-  if (!o.log_path.empty()) {
-    log.open(o.log_path);
-    if (!log) ThrowConfigError("--log", o.log_path, "cannot write");
-    log << "time_s,state,fault,target_deg,measured_deg,setpoint\n";
-  }
+  std::ofstream log = OpenLog(o.log_path, "time_s,state,fault,target_deg,measured_deg,setpoint");
   out << fmt::format("ehsteer ecu: {} (tau_DT {:.3f} s), can1 {}, can2 {}, source {}\n", o.config, tau, o.can1,
                      o.can2, ecu::ToString(sc.sim.ecu.command_source))
       << std::flush;
@@ -106,20 +111,11 @@ int RunTrackerProcess(const ProcessOptions& o, std::ostream& out) {
   if (!f.enabled || f.path.kind == sim::PathKind::kNone) {
     ThrowConfigError("path.kind", "\"none\"", "the tracker needs a field scenario with a path ([field] enabled, [path])");
   }
-  ecu::PathTrackerConfig tc = f.tracker;
-  tc.wheelbase_m = f.tractor.wheelbase_m;
-  tc.antenna_forward_m = f.tractor.antenna_forward_m;
-  tc.antenna_height_m = f.tractor.antenna_height_m;
-  tc.ecu_address = sc.sim.ecu.address;
+  const ecu::PathTrackerConfig tc = sim::TrackerConfigFor(sc.sim);
   const guidance::Path path = sim::BuildPath(f);
   auto ch1 = Open("--can1", o.can1);
   ecu::PathTrackerNode tracker(tc, path, f.Frame(), *ch1);
-  std::ofstream log;
-  if (!o.log_path.empty()) {
-    log.open(o.log_path);
-    if (!log) ThrowConfigError("--log", o.log_path, "cannot write");
-    log << "time_s,tracking,finished,s_m,lateral_m,heading_error_deg,target_deg,updates\n";
-  }
+  std::ofstream log = OpenLog(o.log_path, "time_s,tracking,finished,s_m,lateral_m,heading_error_deg,target_deg,updates");
   out << fmt::format("ehsteer tracker: {} ({}, path {:.1f} m, origin {:.6f} {:.6f}), can1 {}, output {}\n", o.config,
                      ecu::ToString(tc.law), path.length_m(), f.origin_lat_deg, f.origin_lon_deg, o.can1,
                      ecu::ToString(tc.output))

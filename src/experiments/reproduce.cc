@@ -35,9 +35,6 @@ struct FieldPair {
   nlohmann::json eps_sd, ehpv_sd;      // metrics_spread
 };
 
-double Num(const nlohmann::json& v, double k = 1.0) {
-  return v.is_number() ? k * v.get<double>() : std::numeric_limits<double>::quiet_NaN();
-}
 
 std::string PlusMinus(const nlohmann::json& m, const nlohmann::json& sd, const std::string& key, double k,
                       const char* unit) {
@@ -56,14 +53,14 @@ ReportEntry CompareSystems(const std::vector<FieldPair>& pairs, const std::strin
   std::vector<std::vector<double>> angle_values, track_values, angle_sd, track_sd;
   for (const auto& p : pairs) {
     angle_labels.push_back(p.test);
-    angle_values.push_back({Num(p.eps["rms_angle_error_deg"]), Num(p.ehpv["rms_angle_error_deg"])});
-    angle_sd.push_back({Num(p.eps_sd["rms_angle_error_deg"]), Num(p.ehpv_sd["rms_angle_error_deg"])});
+    angle_values.push_back({MetricOrNan(p.eps["rms_angle_error_deg"]), MetricOrNan(p.ehpv["rms_angle_error_deg"])});
+    angle_sd.push_back({MetricOrNan(p.eps_sd["rms_angle_error_deg"]), MetricOrNan(p.ehpv_sd["rms_angle_error_deg"])});
     for (const auto& [key, what] : {std::pair<std::string, std::string>{"rms_tracking_error_straight_m", "straights"},
                                     {"rms_tracking_error_curve_m", "curves"}}) {
       if (!p.eps[key].is_number() && !p.ehpv[key].is_number()) continue;
       track_labels.push_back(p.test + " " + what);
-      track_values.push_back({Num(p.eps[key], 100.0), Num(p.ehpv[key], 100.0)});
-      track_sd.push_back({Num(p.eps_sd[key], 100.0), Num(p.ehpv_sd[key], 100.0)});
+      track_values.push_back({MetricOrNan(p.eps[key], 100.0), MetricOrNan(p.ehpv[key], 100.0)});
+      track_sd.push_back({MetricOrNan(p.eps_sd[key], 100.0), MetricOrNan(p.ehpv_sd[key], 100.0)});
     }
     e.notes += fmt::format("{}: steered-angle RMS EPS {}, EHPV {}", p.test,
                            PlusMinus(p.eps, p.eps_sd, "rms_angle_error_deg", 1.0, "deg"),
@@ -270,8 +267,8 @@ std::vector<std::string> CompareScenarios(const std::vector<Scenario>& scenarios
     bool any = false;
     for (const auto& r : runs) {
       const double k = key == "rms_angle_error_deg" ? 1.0 : 100.0;
-      row.push_back(Num(r.doc["metrics"][key], k));
-      sd.push_back(Num(r.doc["metrics_spread"][key], k));
+      row.push_back(MetricOrNan(r.doc["metrics"][key], k));
+      sd.push_back(MetricOrNan(r.doc["metrics_spread"][key], k));
       any = any || r.doc["metrics"][key].is_number();
     }
     if (!any) continue;

@@ -88,7 +88,11 @@ double ResolveLoadOrifice(Scenario& s) {
   return area_mm2;
 }
 
-nlohmann::json ComputeMetrics(const Scenario& sc, const sim::SimResult& r) {
+double MetricOrNan(const nlohmann::json& v, double k) {
+  return v.is_number() ? k * v.get<double>() : std::numeric_limits<double>::quiet_NaN();
+}
+
+nlohmann::json ComputeMetrics(const Scenario& sc, const sim::SimResult& r, const guidance::Path* given_path) {
   const auto& s = r.series;
   const auto& target = sc.sim.target;
   // With a path the tracker sets the target: the test-signal metrics do not apply.
@@ -136,7 +140,8 @@ nlohmann::json ComputeMetrics(const Scenario& sc, const sim::SimResult& r) {
   m["rms_tracking_error_straight_m"] = nullptr;
   m["rms_tracking_error_curve_m"] = nullptr;
   if (sc.sim.field.enabled && sc.sim.field.path.kind != sim::PathKind::kNone && s.x_m.size() > i0) {
-    const guidance::Path path = sim::BuildPath(sc.sim.field);
+    const guidance::Path built = given_path ? guidance::Path{} : sim::BuildPath(sc.sim.field);
+    const guidance::Path& path = given_path ? *given_path : built;
     const auto te = guidance::ComputeTrackingError(
         path, std::span<const double>(s.x_m).subspan(i0), std::span<const double>(s.y_m).subspan(i0));
     if (te.straight_samples > 0) m["rms_tracking_error_straight_m"] = te.rms_straight_m;
@@ -182,9 +187,6 @@ std::string RepCsvPath(const std::string& base, int i) {
   return i == 0 ? base + ".csv" : fmt::format("{}-rep{}.csv", base, i + 1);
 }
 
-double Scaled(const nlohmann::json& v, double k) {
-  return v.is_number() ? k * v.get<double>() : std::numeric_limits<double>::quiet_NaN();
-}
 
 }  // namespace
 
@@ -199,6 +201,7 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
   const int reps = sc.repetitions;
   const bool field = sc.sim.field.enabled;
   const bool has_path = field && sc.sim.field.path.kind != sim::PathKind::kNone;
+  const guidance::Path path = has_path ? sim::BuildPath(sc.sim.field) : guidance::Path{};  // once per run
 
   std::vector<nlohmann::json> rep_metrics;
   nlohmann::json rep_docs = nlohmann::json::array();
@@ -216,10 +219,10 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
     const std::string csv = RepCsvPath(base, i);
     std::vector<double> tracking;  // the true signed error of every sample, for the CSV and plot
     if (has_path && !r.series.x_m.empty()) {
-      tracking = guidance::ComputeTrackingError(sim::BuildPath(cfg.field), r.series.x_m, r.series.y_m).errors_m;
+      tracking = guidance::ComputeTrackingError(path, r.series.x_m, r.series.y_m).errors_m;
     }
     WriteCsv(csv, r.series, tracking);
-    rep_metrics.push_back(ComputeMetrics(sc, r));
+    rep_metrics.push_back(ComputeMetrics(sc, r, has_path ? &path : nullptr));
     rep_docs.push_back({{"repetition", i + 1},
                         {"sensor_seed", cfg.plant.sensor.seed},
                         {"csv", csv},
@@ -266,7 +269,7 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
         {"steering_load_n", sc.sim.load.kind == sim::LoadKind::kField
                                 ? nlohmann::json(vehicle::SteeringLoadFromSpeed(f.speed_mps()))
                                 : nlohmann::json(nullptr)},
-        {"path", has_path ? nlohmann::json(sim::BuildPath(f).length_m()) : nlohmann::json(nullptr)},
+        {"path", has_path ? nlohmann::json(path.length_m()) : nlohmann::json(nullptr)},
         {"tracker_law", has_path ? nlohmann::json(ecu::ToString(f.tracker.law)) : nlohmann::json(nullptr)},
         {"disturbances", f.tractor.disturbances_enabled}};
   }
@@ -294,7 +297,7 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
   std::string path_csv;
   if (has_path) {
     path_csv = base + "-path.csv";
-    guidance::WritePathCsv(sim::BuildPath(sc.sim.field), path_csv);
+    guidance::WritePathCsv(path, path_csv);
   }
   auto try_plot = [&out](const std::function<void()>& draw, const std::string& path) {
     try {
@@ -354,10 +357,10 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
       std::vector<std::vector<double>> values(labels.size(), std::vector<double>(reps));
       for (int i = 0; i < reps; ++i) {
         const auto& m = rep_metrics[static_cast<std::size_t>(i)];
-        values[0][static_cast<std::size_t>(i)] = Scaled(m["rms_angle_error_deg"], 1.0);
+        values[0][static_cast<std::size_t>(i)] = MetricOrNan(m["rms_angle_error_deg"], 1.0);
         if (has_path) {
-          values[1][static_cast<std::size_t>(i)] = Scaled(m["rms_tracking_error_straight_m"], 100.0);
-          values[2][static_cast<std::size_t>(i)] = Scaled(m["rms_tracking_error_curve_m"], 100.0);
+          values[1][static_cast<std::size_t>(i)] = MetricOrNan(m["rms_tracking_error_straight_m"], 100.0);
+          values[2][static_cast<std::size_t>(i)] = MetricOrNan(m["rms_tracking_error_curve_m"], 100.0);
         }
       }
       const std::string bars = base + "-rms.svg";

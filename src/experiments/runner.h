@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/scenario.h"
+#include "guidance/path.h"
 
 namespace ehsteer::experiments {
 
@@ -35,8 +36,12 @@ struct RunOutput {
   sim::SimResult result;  ///< of the first repetition (wall_time_s: all repetitions)
 };
 
-/// Metrics of a finished run of `scenario`.
-nlohmann::json ComputeMetrics(const Scenario& scenario, const sim::SimResult& result);
+/// A metric as a number scaled by k, NaN when it is null (plots draw no bar for NaN).
+double MetricOrNan(const nlohmann::json& value, double k = 1.0);
+/// Metrics of a finished run of `scenario`. `path`: the scenario's reference path when the caller
+/// has built it already (nullptr: built here when the scenario has one).
+nlohmann::json ComputeMetrics(const Scenario& scenario, const sim::SimResult& result,
+                              const guidance::Path* path = nullptr);
 /// Runs and writes <out_dir>/<name>.csv, .svg, .json; the JSON holds "scenario", "file",
 /// "description", "metrics", "config", "run", "notes" and "outputs". Throws ConfigError on bad input,
 /// std::runtime_error when an output cannot be written.

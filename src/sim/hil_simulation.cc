@@ -168,13 +168,8 @@ HilRig::HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& 
   gnss_ = std::make_unique<ecu::GnssNode>(field.gnss, frame, *gnss_port_);
   external_tracker_ = !path.empty() && !with_tracker;
   if (!path.empty() && with_tracker) {
-    ecu::PathTrackerConfig tc = field.tracker;
-    tc.wheelbase_m = field.tractor.wheelbase_m;  // the tracker knows the tractor it steers
-    tc.antenna_forward_m = field.tractor.antenna_forward_m;
-    tc.antenna_height_m = field.tractor.antenna_height_m;
-    tc.ecu_address = config.ecu.address;
     tracker_port_ = std::make_unique<can::VirtualBusPort>(bus1);
-    tracker_ = std::make_unique<ecu::PathTrackerNode>(tc, path, frame, *tracker_port_);
+    tracker_ = std::make_unique<ecu::PathTrackerNode>(TrackerConfigFor(config), path, frame, *tracker_port_);
   }
 }
 
@@ -337,6 +332,15 @@ SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress) {
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
+}
+
+ecu::PathTrackerConfig TrackerConfigFor(const SimConfig& config) {
+  ecu::PathTrackerConfig tc = config.field.tracker;
+  tc.wheelbase_m = config.field.tractor.wheelbase_m;
+  tc.antenna_forward_m = config.field.tractor.antenna_forward_m;
+  tc.antenna_height_m = config.field.tractor.antenna_height_m;
+  tc.ecu_address = config.ecu.address;
+  return tc;
 }
 
 can::VirtualBusParams ChannelParams(int channel) {

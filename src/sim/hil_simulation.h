@@ -159,6 +159,11 @@ class HilRig {
   std::normal_distribution<double> normal_{0.0, 1.0};
 };
 
+/// The path tracker's configuration for a field scenario: field.tracker with the tractor's
+/// wheelbase and antenna mounting and the steering ECU's address (the tracker knows the tractor
+/// it steers). Used by the rig and by `ehsteer tracker`.
+ecu::PathTrackerConfig TrackerConfigFor(const SimConfig& config);
+
 /// Bus parameters of the thesis's channel 1 (500 kbit/s) or 2 (250 kbit/s).
 can::VirtualBusParams ChannelParams(int channel);
 
