@@ -49,14 +49,14 @@ BENCHMARK(BM_HilSineClosedLoop10s)->Unit(benchmark::kMillisecond);
 void BM_FieldTest2PathTracking(benchmark::State& state) {
   sim::SimConfig c;
   c.pump_flow_lpm = 12.0;
-  c.ecu.controller.dead_time_enabled = true;
-  c.ecu.controller.dead_band_enabled = true;
-  c.ecu.controller.static_friction_enabled = true;
+  c.ecu.controller.dead_time = true;
+  c.ecu.controller.dead_band = true;
+  c.ecu.controller.static_friction = true;
   c.ecu.controller.low_pass_enabled = true;
   c.load.kind = sim::LoadKind::kField;
   c.field.enabled = true;
   c.field.speed_kmh = 5.5;
-  c.field.tractor.disturbances_enabled = true;
+  c.field.tractor.disturbances = true;
   c.field.path.kind = sim::PathKind::kTest2;
   c.duration_s = 90.0;
   double simulated = 0.0;

@@ -201,6 +201,7 @@ int main(int argc, char** argv) {
     c->add_option("--can2", proc.can2, "channel 2 transport")->required();
     c->add_option("--duration", proc.duration_s, "seconds to run (ecu default: until SIGINT)");
     c->add_flag("--sched-fifo", proc.sched_fifo, "ask for SCHED_FIFO (needs CAP_SYS_NICE)");
+    c->add_option("--set", proc.sets, "override a key of the config, e.g. --set controller.tau_dt_s=0.19");
   }
   ecu_cmd->add_option("--log", proc.log_path, "CSV log of state, target, measured angle, set-point");
   plant_cmd->add_flag("--no-tracker", proc.no_tracker,
@@ -212,6 +213,7 @@ int main(int argc, char** argv) {
       ->required();
   tracker_cmd->add_option("--duration", proc.duration_s, "seconds to run (default: until the path's end or SIGINT)");
   tracker_cmd->add_flag("--sched-fifo", proc.sched_fifo, "ask for SCHED_FIFO (needs CAP_SYS_NICE)");
+  tracker_cmd->add_option("--set", proc.sets, "override a key of the config");
   tracker_cmd->add_option("--log", proc.log_path, "CSV log of s, lateral deviation, heading error, target");
   plant_cmd->add_option("--out", proc.out_dir, "output folder for the run's CSV and metrics JSON");
   plant_cmd->add_flag("--json", proc.json, "print the metrics JSON at the end");

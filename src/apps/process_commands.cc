@@ -63,9 +63,25 @@ void MaybeSchedFifo(bool want, std::ostream& out) {
 
 }  // namespace
 
+// The process's configuration: the file, then every --set (validated once, after all).
+experiments::Scenario LoadConfig(const ProcessOptions& o) {
+  experiments::Scenario sc = LoadConfig(o);
+  experiments::ApplySettings(sc, o.sets);
+  return sc;
+}
+
 int RunEcuProcess(const ProcessOptions& o, std::ostream& out) {
-  experiments::Scenario sc = experiments::LoadScenario(o.config);
-  const double tau = experiments::ResolveDeadTime(sc);
+  experiments::Scenario sc = LoadConfig(o);
+  // An ECU on a tractor has no twin to identify its dead time on: it takes tau_DT from its
+  // configuration, as measured by `ehsteer identify deadtime` on the twin or on the machine.
+  const auto& controller = sc.sim.ecu.controller;
+  if (controller.dead_time && !sc.tau_dt_given) {
+    ThrowConfigError(o.config + ": controller.tau_dt_s", "(not set)",
+                     "the ECU takes its dead time from its config (controller.dead_time = true): set it "
+                     "in the file or with --set controller.tau_dt_s=S, e.g. the value `ehsteer identify "
+                     "deadtime --scenario FILE` prints");
+  }
+  const double tau = controller.tau_dt_s;
   auto ch1 = Open("--can1", o.can1);
   auto ch2 = Open("--can2", o.can2);
   ecu::SteeringEcu steering(sc.sim.ecu, *ch1, *ch2);
@@ -106,13 +122,13 @@ int RunEcuProcess(const ProcessOptions& o, std::ostream& out) {
 }
 
 int RunTrackerProcess(const ProcessOptions& o, std::ostream& out) {
-  experiments::Scenario sc = experiments::LoadScenario(o.config);
+  experiments::Scenario sc = LoadConfig(o);
   const auto& f = sc.sim.field;
   if (!f.enabled || f.path.kind == sim::PathKind::kNone) {
     ThrowConfigError("path.kind", "\"none\"", "the tracker needs a field scenario with a path ([field] enabled, [path])");
   }
   const ecu::PathTrackerConfig tc = sim::TrackerConfigFor(sc.sim);
-  const guidance::Path path = sim::BuildPath(f);
+  const guidance::Path& path = *sim::ReferencePath(f);
   auto ch1 = Open("--can1", o.can1);
   ecu::PathTrackerNode tracker(tc, path, f.Frame(), *ch1);
   std::ofstream log = OpenLog(o.log_path, "time_s,tracking,finished,s_m,lateral_m,heading_error_deg,target_deg,updates");
@@ -160,7 +176,7 @@ int RunTrackerProcess(const ProcessOptions& o, std::ostream& out) {
 }
 
 int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
-  experiments::Scenario sc = experiments::LoadScenario(o.config);
+  experiments::Scenario sc = LoadConfig(o);
   if (o.duration_s > 0) sc.sim.duration_s = o.duration_s;
   experiments::ResolveLoadOrifice(sc);
   sc.sim.Validate();

@@ -2,6 +2,7 @@
 // real transports (UDP bus on loopback, SocketCAN), with the same node code as the in-process
 // simulation.
 //   ehsteer ecu   --config FILE --can1 SPEC --can2 SPEC [--duration S] [--sched-fifo] [--log FILE]
+//                 (controller.tau_dt_s must be in FILE or --set when dead-time compensation is on)
 //   ehsteer plant --config FILE --can1 SPEC --can2 SPEC [--duration S] [--sched-fifo] [--out DIR]
 //                 [--no-tracker]
 //   ehsteer tracker --config FILE --can1 SPEC [--duration S] [--sched-fifo] [--log FILE]
@@ -16,11 +17,13 @@
 
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace ehsteer::apps {
 
 struct ProcessOptions {
   std::string config;
+  std::vector<std::string> sets;  ///< --set key=value, applied after the file
   std::string can1;
   std::string can2;
   double duration_s = 0.0;  ///< 0: until SIGINT

@@ -70,7 +70,102 @@ int StuffBitCount(const std::uint8_t* bits, int count) {
   return stuffed;
 }
 
+namespace {
+
+// Word-parallel form of the same computation for the bus model's hot path (every frame on a
+// virtual bus): the stuffing region as one 128-bit word, MSB first; CRC-15 a byte at a time
+// from a table; stuff bits counted per run of equal bits instead of per bit. The bit-per-byte
+// functions above stay the reference it is tested against (test/bit_timing_test.cc).
+__extension__ typedef unsigned __int128 Bits128;
+
+constexpr std::array<std::uint16_t, 256> MakeCrc15Table() {
+  std::array<std::uint16_t, 256> table{};
+  for (unsigned top = 0; top < 256; ++top) {
+    std::uint16_t crc = static_cast<std::uint16_t>(top << 7);
+    for (int i = 0; i < 8; ++i) {
+      const bool feedback = (crc >> 14) & 1u;
+      crc = static_cast<std::uint16_t>((crc << 1) & 0x7FFF);
+      if (feedback) crc ^= kCrc15Polynomial;
+    }
+    table[top] = crc;
+  }
+  return table;
+}
+constexpr std::array<std::uint16_t, 256> kCrc15Table = MakeCrc15Table();
+
+struct PackedBits {
+  Bits128 word = 0;  // bit i of the sequence at position 127 - i
+  int count = 0;
+  void Append(std::uint64_t value, int width) {
+    word |= static_cast<Bits128>(value & ((std::uint64_t{1} << width) - 1)) << (128 - count - width);
+    count += width;
+  }
+};
+
+int LeadingZeros(Bits128 x) {
+  const auto hi = static_cast<std::uint64_t>(x >> 64);
+  const auto lo = static_cast<std::uint64_t>(x);
+  if (hi != 0) return __builtin_clzll(hi);
+  if (lo != 0) return 64 + __builtin_clzll(lo);
+  return 128;
+}
+
+std::uint16_t PackedCrc15(const PackedBits& b) {
+  std::uint16_t crc = 0;
+  const int bytes = b.count / 8;
+  for (int k = 0; k < bytes; ++k) {
+    const auto byte = static_cast<unsigned>(b.word >> (120 - 8 * k)) & 0xFFu;
+    crc = static_cast<std::uint16_t>(((crc << 8) & 0x7FFF) ^ kCrc15Table[((crc >> 7) ^ byte) & 0xFFu]);
+  }
+  for (int i = bytes * 8; i < b.count; ++i) {
+    const bool bit = static_cast<unsigned>(b.word >> (127 - i)) & 1u;
+    const bool feedback = bit != ((crc >> 14) & 1u);
+    crc = static_cast<std::uint16_t>((crc << 1) & 0x7FFF);
+    if (feedback) crc ^= kCrc15Polynomial;
+  }
+  return crc;
+}
+
+// A run of r equal bits, entered with `carry` equal bits already counted (the complementary
+// stuff bit that ended the previous run counts towards this one), holds (r + carry) / 5 stuff
+// bits; when it ends exactly on one, that stuff bit starts the next run.
+int PackedStuffBitCount(const PackedBits& b) {
+  int stuffed = 0;
+  int carry = 0;
+  for (int pos = 0; pos < b.count;) {
+    const Bits128 rest = b.word << pos;
+    const bool one = static_cast<unsigned>(rest >> 127) & 1u;
+    const int run = std::min(LeadingZeros(one ? ~rest : rest), b.count - pos);
+    const int effective = run + carry;
+    stuffed += effective / 5;
+    carry = effective % 5 == 0 ? 1 : 0;
+    pos += run;
+  }
+  return stuffed;
+}
+
+}  // namespace
+
 int FrameBitLength(const Frame& frame) {
+  PackedBits b;
+  b.Append(0, 1);  // SOF
+  if (frame.extended) {
+    b.Append((frame.id >> 18) & 0x7FF, 11);
+    b.Append(0b11, 2);  // SRR, IDE
+    b.Append(frame.id & 0x3FFFF, 18);
+    b.Append(0, 3);  // RTR (data frame), r1, r0
+  } else {
+    b.Append(frame.id & 0x7FF, 11);
+    b.Append(0, 3);  // RTR, IDE, r0
+  }
+  b.Append(frame.dlc & 0xF, 4);
+  const int bytes = std::min<int>(frame.dlc, 8);
+  for (int i = 0; i < bytes; ++i) b.Append(frame.data[static_cast<std::size_t>(i)], 8);
+  b.Append(PackedCrc15(b), 15);
+  return b.count + PackedStuffBitCount(b) + kCrcDelimiterAckEofBits + kIntermissionBits;
+}
+
+int ReferenceFrameBitLength(const Frame& frame) {
   const StuffRegion r = BuildStuffRegion(frame);
   return r.count + StuffBitCount(r.bits.data(), r.count) + kCrcDelimiterAckEofBits +
          kIntermissionBits;

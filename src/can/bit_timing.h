@@ -36,7 +36,11 @@ StuffRegion BuildStuffRegion(const Frame& frame);
 /// Number of stuff bits the transmitter inserts in `bits`.
 int StuffBitCount(const std::uint8_t* bits, int count);
 /// Bits the frame occupies the bus: stuffed SOF..CRC + delimiter/ACK/EOF + intermission.
+/// Word-parallel (table CRC, stuffing counted per run): the bus model's hot path.
 int FrameBitLength(const Frame& frame);
+/// The same length computed bit by bit from BuildStuffRegion, Crc15 and StuffBitCount: the
+/// reference FrameBitLength is tested against.
+int ReferenceFrameBitLength(const Frame& frame);
 
 /// Key whose numeric order is the CAN arbitration order (lower wins). The base identifier
 /// (11-bit ID, or the top 11 bits of a 29-bit ID) decides first; on equal base a standard

@@ -385,15 +385,18 @@ Frame Encode(const Request& msg, std::uint8_t source, std::uint8_t destination =
 DecodeResult<Request> DecodeRequest(const Frame& frame);
 
 // ---------------------------------------------------------------------------------------------
-/// One row per message: the network's timing in one place (STYLE 10). `id_or_pgn` is the
-/// 11-bit identifier for standard frames, the PGN (valve 0 for the valve PGNs) otherwise.
-/// period_ns = 0: on event or the database gives none; priority is unused for 11-bit frames.
+/// One row per message of the database: name, identifier, priority, length and the period the
+/// database (or the standard) recommends. `id_or_pgn` is the 11-bit identifier for standard
+/// frames, the PGN (valve 0 for the valve PGNs) otherwise. database_period_ns = 0: on event or
+/// the database gives none; priority is unused for 11-bit frames. The period each message is
+/// actually sent at on our network, and by whom, is ecu::kNetworkSchedule, which refers to these
+/// rows instead of restating them.
 struct MessageSpec {
   const char* name;
   std::uint32_t id_or_pgn;
   bool extended;
   std::uint8_t priority;
-  TimeNs period_ns;
+  TimeNs database_period_ns;
   std::uint8_t dlc;
 };
 
@@ -416,5 +419,13 @@ inline constexpr std::array<MessageSpec, 12> kMessageSpecs{{
     {"Address Claimed", kAddressClaimedPgn, true, kAddressClaimedPriority, 0, 8},
     {"Request", kRequestPgn, true, kRequestPriority, 0, kRequestDlc},
 }};
+
+/// The row of kMessageSpecs for an identifier (standard) or PGN (extended); nullptr if none.
+constexpr const MessageSpec* FindMessageSpec(std::uint32_t id_or_pgn, bool extended) {
+  for (const MessageSpec& spec : kMessageSpecs) {
+    if (spec.id_or_pgn == id_or_pgn && spec.extended == extended) return &spec;
+  }
+  return nullptr;
+}
 
 }  // namespace ehsteer::can

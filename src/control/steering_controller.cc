@@ -69,15 +69,15 @@ SteeringControllerOutputs SteeringController::Step(const SteeringControllerInput
   }
   const double e = in.target_deg - measured_f_;
   const double x = k_sp_ * p.kp_per_s * e;
-  if (p.dead_band_enabled) {
+  if (p.dead_band) {
     out.sp_proportional =
         x == 0.0 ? 0.0 : Sign(x) * p.transform_a * std::exp(p.transform_b_per_deg_s / k_sp_ * std::fabs(x));
   } else {
     out.sp_proportional = x;
   }
-  if (p.dead_time_enabled) out.sp_dead_time = k_sp_ * p.kp_per_s * p.tau_dt_s * target_rate_;
+  if (p.dead_time) out.sp_dead_time = k_sp_ * p.kp_per_s * p.tau_dt_s * target_rate_;
 
-  if (p.static_friction_enabled) {
+  if (p.static_friction) {
     int dir = 0;
     if (target_rate_ > p.direction_deadband_deg_s) dir = 1;
     if (target_rate_ < -p.direction_deadband_deg_s) dir = -1;

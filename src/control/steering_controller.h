@@ -24,12 +24,12 @@ struct SteeringControllerParams {
   double kp_per_s = 3.0;                  ///< rate demand per degree of error [(deg/s)/deg]
   double max_rate_deg_s = 50.0;           ///< the rate that +-250 stands for
   double max_setpoint = 250.0;
-  bool dead_time_enabled = true;
+  bool dead_time = true;
   double tau_dt_s = 0.15;                 ///< dead time; scenarios default it to `identify deadtime`
-  bool dead_band_enabled = true;
+  bool dead_band = true;
   double transform_a = 32.569;            ///< inverse valve transform sp = a exp(b rate)
   double transform_b_per_deg_s = 0.0408;
-  bool static_friction_enabled = true;
+  bool static_friction = true;
   double sf_threshold_deg = 0.2;
   double sf_impulse = 80.0;               ///< set-point units
   double sf_duration_s = 0.06;

@@ -1,5 +1,6 @@
 // The timing of the whole steering network in one place (STYLE.md 10; SYSTEM.md 7;
-// CAN-DATABASE.md). Every node takes its message periods and priorities from this table.
+// CAN-DATABASE.md). Every node takes its message periods from this table; each row points at
+// its message's database row (can::kMessageSpecs) for name, identifier and priority.
 //
 // Channel 1: 500 kbit/s (EPS, path tracker / target source, VT, GNSS/INS, steering ECU).
 // Channel 2: 250 kbit/s (EHPV PVED-CC, wheel-angle sensor, steering ECU).
@@ -9,6 +10,7 @@
 #include <cstdint>
 #include <string_view>
 
+#include "can/messages.h"
 #include "common/time.h"
 
 namespace ehsteer::ecu {
@@ -37,41 +39,60 @@ enum class MessageId {
   kAttitude,
 };
 
+/// Who sends a database message on our network, on which channel and how often. The message's
+/// name, identifier, priority and length are its row of the database (can::kMessageSpecs),
+/// referred to, not restated; where the period differs from the database's recommendation the
+/// row says why.
 struct MessageSchedule {
   MessageId id;
-  std::string_view name;
+  const can::MessageSpec* spec;
   std::string_view sender;
-  int channel;
-  std::uint8_t priority;  ///< J1939 priority (11-bit proprietary frames: not applicable, 0)
-  TimeNs period_ns;
+  int channel;          ///< 1 or 2; 0: every channel
+  TimeNs period_ns;     ///< as sent here; 0: on event
+  std::string_view why_period;  ///< reason, where period_ns differs from the database's
+
+  constexpr std::string_view name() const { return spec->name; }
+  /// J1939 priority (11-bit proprietary frames: not applicable, 0).
+  constexpr std::uint8_t priority() const { return spec->priority; }
 };
 
-// Periods: the control loop runs at 100 Hz, so the messages that close it (target, wheel angle,
-// valve command) run at 10 ms - the Auxiliary Valve Command's minimum gap (CAN-DATABASE.md 9);
-// the ISO 11783-7 100 ms nominal would add up to 100 ms of dead time.
+namespace detail {
+constexpr const can::MessageSpec* Spec(std::uint32_t id_or_pgn, bool extended) {
+  const can::MessageSpec* spec = can::FindMessageSpec(id_or_pgn, extended);
+  if (spec == nullptr) throw "network schedule row without a database row";  // compile-time only
+  return spec;
+}
+// The control loop runs at 100 Hz, so the messages that close it run every 10 ms.
+inline constexpr std::string_view kControlLoopPeriod =
+    "the 100 Hz control loop: the ISO 11783-7 nominal 100 ms would add up to 100 ms of dead time; "
+    "10 ms is the Auxiliary Valve Command's recommended minimum gap (CAN-DATABASE.md 9)";
+inline constexpr std::string_view kWithThePosition =
+    "no period in the database: one set per GNSS/INS publication, with position and heading";
+}  // namespace detail
+
 inline constexpr std::array kNetworkSchedule = {
-    MessageSchedule{MessageId::kTargetAngle, "Target Angle 0x600", "target source", 1, 0,
-                    10 * kNsPerMs},
-    MessageSchedule{MessageId::kSteeredWheelAngle, "Primary Steered Wheel Angle 0x105",
-                    "wheel-angle sensor", 2, 0, 10 * kNsPerMs},
-    MessageSchedule{MessageId::kAuxValveCommand, "Auxiliary Valve Command 65072", "steering ECU",
-                    2, 3, 10 * kNsPerMs},
-    MessageSchedule{MessageId::kAuxValveEstimatedFlow, "Auxiliary Valve Estimated Flow 65040",
-                    "EHPV", 2, 3, 100 * kNsPerMs},
-    MessageSchedule{MessageId::kGuidanceSystemCommand, "Guidance System Command 44288",
-                    "path tracker / VT", 1, 3, 100 * kNsPerMs},
-    MessageSchedule{MessageId::kGuidanceMachineStatus, "Guidance Machine Status 44032",
-                    "steering ECU", 1, 3, 100 * kNsPerMs},
-    MessageSchedule{MessageId::kAddressClaimed, "Address Claimed 60928 (on start / request)",
-                    "every ISOBUS node", 0, 6, 0},
-    // The GNSS/INS receiver (NMEA 2000): the database's 100 ms for position and heading; speed
-    // and attitude (no period in the database) go with them, one set per publication.
-    MessageSchedule{MessageId::kGnssPosition, "GNSS Position Rapid Update 129025", "GNSS/INS", 1, 2,
-                    100 * kNsPerMs},
-    MessageSchedule{MessageId::kVesselHeading, "Vessel Heading 127250", "GNSS/INS", 1, 2,
-                    100 * kNsPerMs},
-    MessageSchedule{MessageId::kSpeed, "Speed 128259", "GNSS/INS", 1, 2, 100 * kNsPerMs},
-    MessageSchedule{MessageId::kAttitude, "Attitude 127257", "GNSS/INS", 1, 3, 100 * kNsPerMs},
+    MessageSchedule{MessageId::kTargetAngle, detail::Spec(can::kTargetAngleId, false), "target source", 1,
+                    10 * kNsPerMs, detail::kControlLoopPeriod},
+    MessageSchedule{MessageId::kSteeredWheelAngle, detail::Spec(can::kSteeredWheelAngleId, false),
+                    "wheel-angle sensor", 2, 10 * kNsPerMs, detail::kControlLoopPeriod},
+    MessageSchedule{MessageId::kAuxValveCommand, detail::Spec(can::kAuxValveCommandPgnBase, true), "steering ECU",
+                    2, 10 * kNsPerMs, detail::kControlLoopPeriod},
+    MessageSchedule{MessageId::kAuxValveEstimatedFlow, detail::Spec(can::kAuxValveEstimatedFlowPgnBase, true),
+                    "EHPV", 2, can::kAuxValveEstimatedFlowPeriodNs, ""},
+    MessageSchedule{MessageId::kGuidanceSystemCommand, detail::Spec(can::kGuidanceSystemCommandPgn, true),
+                    "path tracker / VT", 1, can::kGuidanceSystemCommandPeriodNs, ""},
+    MessageSchedule{MessageId::kGuidanceMachineStatus, detail::Spec(can::kGuidanceMachineStatusPgn, true),
+                    "steering ECU", 1, can::kGuidanceMachineStatusPeriodNs, ""},
+    MessageSchedule{MessageId::kAddressClaimed, detail::Spec(can::kAddressClaimedPgn, true),
+                    "every ISOBUS node (on start / request)", 0, 0, ""},
+    MessageSchedule{MessageId::kGnssPosition, detail::Spec(can::kGnssPositionPgn, true), "GNSS/INS", 1,
+                    can::kGnssPositionPeriodNs, ""},
+    MessageSchedule{MessageId::kVesselHeading, detail::Spec(can::kVesselHeadingPgn, true), "GNSS/INS", 1,
+                    can::kVesselHeadingPeriodNs, ""},
+    MessageSchedule{MessageId::kSpeed, detail::Spec(can::kSpeedPgn, true), "GNSS/INS", 1, 100 * kNsPerMs,
+                    detail::kWithThePosition},
+    MessageSchedule{MessageId::kAttitude, detail::Spec(can::kAttitudePgn, true), "GNSS/INS", 1, 100 * kNsPerMs,
+                    detail::kWithThePosition},
 };
 
 constexpr const MessageSchedule& Schedule(MessageId id) {

@@ -31,7 +31,6 @@ ValveIdentification IdentifyValve(const sim::SimConfig& base, double flow_lpm,
     plant.SetAngle(kStartDeg);
     plant::SteeringPlantInputs in;
     in.pump_flow_lpm = flow_lpm;
-    in.oil_temperature_c = base.oil_temperature_c;
     in.automatic_mode = true;
     in.ehpv_block = false;
     in.ehpv_command = sp / 250.0;
@@ -98,8 +97,8 @@ double IdentifyDeadTime(const sim::SimConfig& base) {
   c.target.start_s = 0.5;
   c.target.offset_deg = base.initial_angle_deg;
   c.duration_s = 2.0;
-  c.ecu.controller.dead_time_enabled = false;
-  c.ecu.controller.static_friction_enabled = false;
+  c.ecu.controller.dead_time = false;
+  c.ecu.controller.static_friction = false;
   c.field.path.kind = sim::PathKind::kNone;  // a field scenario: same load and speed, no tracker
   if (c.load.kind == sim::LoadKind::kHil && c.load.orifice_area_mm2 <= 0.0) c.load.peak_load_n = 0.0;
   const auto r = sim::RunSimulation(c);

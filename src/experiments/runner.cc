@@ -60,7 +60,7 @@ void WriteCsv(const std::string& path, const sim::SimSeries& s, const std::vecto
 
 double ResolveDeadTime(Scenario& s) {
   if (!s.tau_dt_given && s.sim.system == sim::SteeringSystem::kEhpv &&
-      s.sim.ecu.controller.dead_time_enabled) {
+      s.sim.ecu.controller.dead_time) {
     s.sim.ecu.controller.tau_dt_s = IdentifyDeadTime(s.sim);
   }
   return s.sim.ecu.controller.tau_dt_s;
@@ -140,8 +140,8 @@ nlohmann::json ComputeMetrics(const Scenario& sc, const sim::SimResult& r, const
   m["rms_tracking_error_straight_m"] = nullptr;
   m["rms_tracking_error_curve_m"] = nullptr;
   if (sc.sim.field.enabled && sc.sim.field.path.kind != sim::PathKind::kNone && s.x_m.size() > i0) {
-    const guidance::Path built = given_path ? guidance::Path{} : sim::BuildPath(sc.sim.field);
-    const guidance::Path& path = given_path ? *given_path : built;
+    const auto built = given_path ? nullptr : sim::ReferencePath(sc.sim.field);
+    const guidance::Path& path = given_path ? *given_path : *built;
     const auto te = guidance::ComputeTrackingError(
         path, std::span<const double>(s.x_m).subspan(i0), std::span<const double>(s.y_m).subspan(i0));
     if (te.straight_samples > 0) m["rms_tracking_error_straight_m"] = te.rms_straight_m;
@@ -201,7 +201,9 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
   const int reps = sc.repetitions;
   const bool field = sc.sim.field.enabled;
   const bool has_path = field && sc.sim.field.path.kind != sim::PathKind::kNone;
-  const guidance::Path path = has_path ? sim::BuildPath(sc.sim.field) : guidance::Path{};  // once per run
+  const auto reference = has_path ? sim::ReferencePath(sc.sim.field) : nullptr;  // read at load
+  const guidance::Path empty_path;
+  const guidance::Path& path = reference ? *reference : empty_path;
 
   std::vector<nlohmann::json> rep_metrics;
   nlohmann::json rep_docs = nlohmann::json::array();
@@ -251,9 +253,9 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
   doc["config"] = {
       {"system", ehpv ? "ehpv" : "eps"},
       {"pump_flow_lpm", sc.sim.pump_flow_lpm},
-      {"oil_temperature_c", sc.sim.oil_temperature_c},
+      {"oil_temperature_c", sc.sim.plant.oil.temperature_c},
       {"tau_dt_s", ehpv ? nlohmann::json(tau) : nlohmann::json(nullptr)},
-      {"tau_dt_source", !ehpv || !sc.sim.ecu.controller.dead_time_enabled
+      {"tau_dt_source", !ehpv || !sc.sim.ecu.controller.dead_time
                             ? "n/a (dead-time compensation off)"
                             : (sc.tau_dt_given ? "scenario" : "identified (identify deadtime)")},
       {"hil_orifice_area_mm2", out.result.hil_orifice_area_mm2},
@@ -271,7 +273,7 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
                                 : nlohmann::json(nullptr)},
         {"path", has_path ? nlohmann::json(path.length_m()) : nlohmann::json(nullptr)},
         {"tracker_law", has_path ? nlohmann::json(ecu::ToString(f.tracker.law)) : nlohmann::json(nullptr)},
-        {"disturbances", f.tractor.disturbances_enabled}};
+        {"disturbances", f.tractor.disturbances}};
   }
   doc["run"] = {{"wall_time_s", out.result.wall_time_s},
                 {"simulated_s", out.result.duration_s},

@@ -142,7 +142,6 @@ class Registry {
     Enum("system", &c.system, {{"ehpv", SteeringSystem::kEhpv}, {"eps", SteeringSystem::kEps}});
     Number("duration_s", &c.duration_s);
     Number("pump_flow_lpm", &c.pump_flow_lpm);
-    Number("oil_temperature_c", &c.oil_temperature_c);
     Number("initial_angle_deg", &c.initial_angle_deg);
     Number("sim.plant_step_s", &c.plant_step_s);
     Number("sim.log_period_s", &c.log_period_s);
@@ -174,12 +173,12 @@ class Registry {
     Number("controller.kp_per_s", &k.kp_per_s);
     Number("controller.max_rate_deg_s", &k.max_rate_deg_s);
     Number("controller.max_setpoint", &k.max_setpoint);
-    Bool("controller.dead_time", &k.dead_time_enabled);
+    Bool("controller.dead_time", &k.dead_time);
     Number("controller.tau_dt_s", &k.tau_dt_s, [this] { s_.tau_dt_given = true; });
-    Bool("controller.dead_band", &k.dead_band_enabled);
+    Bool("controller.dead_band", &k.dead_band);
     Number("controller.transform_a", &k.transform_a);
     Number("controller.transform_b_per_deg_s", &k.transform_b_per_deg_s);
-    Bool("controller.static_friction", &k.static_friction_enabled);
+    Bool("controller.static_friction", &k.static_friction);
     Number("controller.sf_threshold_deg", &k.sf_threshold_deg);
     Number("controller.sf_impulse", &k.sf_impulse);
     Number("controller.sf_duration_s", &k.sf_duration_s);
@@ -255,6 +254,7 @@ class Registry {
     Number("cylinder.internal_leakage_m3_s_pa", &y.internal_leakage_m3_s_pa);
 
     auto& o = c.plant.oil;
+    Number("oil.temperature_c", &o.temperature_c);
     Number("oil.density_kg_m3", &o.density_kg_m3);
     Number("oil.viscosity_ref_pa_s", &o.viscosity_ref_pa_s);
     Number("oil.temperature_ref_c", &o.temperature_ref_c);
@@ -293,7 +293,7 @@ class Registry {
     Number("tractor.wheelbase_m", &tr.wheelbase_m);
     Number("tractor.antenna_forward_m", &tr.antenna_forward_m);
     Number("tractor.antenna_height_m", &tr.antenna_height_m);
-    Bool("tractor.disturbances", &tr.disturbances_enabled);
+    Bool("tractor.disturbances", &tr.disturbances);
     Number("tractor.lateral_slip_std_m_s", &tr.lateral_slip_std_m_s);
     Number("tractor.lateral_slip_correlation_s", &tr.lateral_slip_correlation_s);
     Number("tractor.yaw_rate_noise_std_rad_s", &tr.yaw_rate_noise_std_rad_s);
@@ -367,6 +367,17 @@ class Registry {
   std::vector<Key> keys_;
 };
 
+// Keys that were renamed: an old scenario file gets the new name instead of "unknown key".
+std::string RenamedHint(const std::string& key) {
+  static const std::pair<const char*, const char*> kRenamed[] = {
+      {"oil_temperature_c", "oil.temperature_c"},
+  };
+  for (const auto& [old_name, new_name] : kRenamed) {
+    if (key == old_name) return fmt::format(" (renamed: it is {} now)", new_name);
+  }
+  return " (see `ehsteer keys` for every key)";
+}
+
 void Walk(const toml::table& table, const std::string& prefix, const Registry& reg,
           const std::string& origin) {
   for (const auto& [name, node] : table) {
@@ -377,8 +388,7 @@ void Walk(const toml::table& table, const std::string& prefix, const Registry& r
     }
     const Key* k = reg.Find(key);
     if (!k) {
-      throw ConfigError(fmt::format("{}: unknown key {} = {} (see `ehsteer keys` for every key)",
-                                    origin, key, Describe(node)));
+      throw ConfigError(fmt::format("{}: unknown key {} = {}{}", origin, key, Describe(node), RenamedHint(key)));
     }
     try {
       k->set(node, key);
@@ -391,6 +401,8 @@ void Walk(const toml::table& table, const std::string& prefix, const Registry& r
 void Finish(Scenario& s) {
   try {
     s.sim.Validate();
+    // The only I/O of loading: a path file, read here once and handed down with the scenario.
+    if (s.sim.field.enabled && s.sim.field.path.kind != sim::PathKind::kNone) sim::LoadPath(s.sim.field);
   } catch (const ConfigError& e) {
     throw ConfigError(fmt::format("{}: {}", s.path.empty() ? "scenario" : s.path, e.what()));
   }
@@ -433,7 +445,7 @@ void SetOnly(Scenario& s, const std::string& assignment) {
   std::string value = assignment.substr(eq + 1);
   Registry reg(s);
   const Key* k = reg.Find(key);
-  if (!k) throw ConfigError(fmt::format("--set: unknown key {} = {}", key, value));
+  if (!k) throw ConfigError(fmt::format("--set: unknown key {} = {}{}", key, value, RenamedHint(key)));
   // A bare word for a string key is taken as that string.
   if (k->type == "string" && (value.empty() || value.front() != '"')) value = "\"" + value + "\"";
   toml::table t;

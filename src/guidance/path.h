@@ -111,6 +111,7 @@ struct Test1PathParams {
   double line_length_m = 50.0;
   double turn_radius_m = 5.0;
   void Validate() const;
+  friend bool operator==(const Test1PathParams&, const Test1PathParams&) = default;
 };
 Path MakeTest1Path(const Test1PathParams& params = {});
 
@@ -118,6 +119,7 @@ Path MakeTest1Path(const Test1PathParams& params = {});
 struct Test2PathParams {
   double length_m = 100.0;
   void Validate() const;
+  friend bool operator==(const Test2PathParams&, const Test2PathParams&) = default;
 };
 Path MakeTest2Path(const Test2PathParams& params = {});
 

@@ -5,6 +5,7 @@
 namespace ehsteer::plant {
 
 void OilParams::Validate() const {
+  RequireInRange("oil.temperature_c", temperature_c, -30.0, 120.0);
   RequirePositive("oil.density_kg_m3", density_kg_m3);
   RequirePositive("oil.viscosity_ref_pa_s", viscosity_ref_pa_s);
   RequireInRange("oil.temperature_ref_c", temperature_ref_c, -40.0, 150.0);
@@ -19,7 +20,7 @@ Oil::Oil(const OilParams& params) : params_(params) {
   params_.Validate();
   sqrt_2_over_rho_ = std::sqrt(2.0 / params_.density_kg_m3);
   inv_sqrt_dp_laminar_ = 1.0 / std::sqrt(params_.dp_laminar_pa);
-  SetTemperature(params_.temperature_ref_c);
+  SetTemperature(params_.temperature_c);
 }
 
 void Oil::SetTemperature(double temperature_c) {

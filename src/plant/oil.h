@@ -15,6 +15,7 @@
 namespace ehsteer::plant {
 
 struct OilParams {
+  double temperature_c = 40.0;           ///< the oil's temperature in this run [-30, 120] C
   double density_kg_m3 = 870.0;          ///< ISO VG 46 mineral oil
   double viscosity_ref_pa_s = 0.040;     ///< eta0 at temperature_ref_c (46 cSt)
   double temperature_ref_c = 40.0;       ///< theta0
@@ -30,7 +31,9 @@ struct OilParams {
 /// Oil properties at one temperature; recomputed only when the temperature changes.
 class Oil {
  public:
+  /// At params.temperature_c.
   explicit Oil(const OilParams& params);
+  /// For a temperature that changes during a run (the run's own is params.temperature_c).
   void SetTemperature(double temperature_c);
 
   double temperature_c() const { return temperature_c_; }

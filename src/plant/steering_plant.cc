@@ -38,9 +38,6 @@ void SteeringPlant::SetAngle(double angle_deg) {
 
 const SteeringPlantOutputs& SteeringPlant::Step(const SteeringPlantInputs& in, TimeNs now,
                                                 double dt_s) {
-  if (in.oil_temperature_c != oil_.temperature_c() && std::isfinite(in.oil_temperature_c)) {
-    oil_.SetTemperature(Clamp(in.oil_temperature_c, -30.0, 120.0));
-  }
   const double relief = params_.pump.relief_pressure_pa;
   const double q_pump =
       LpmToM3s(Clamp(std::isfinite(in.pump_flow_lpm) ? in.pump_flow_lpm : 0.0, 0.0,

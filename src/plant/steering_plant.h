@@ -1,7 +1,7 @@
 // The digital twin of the steering hydraulics: pump, EHPV, hydrostatic valve with EPS,
 // steering cylinder, load and wheel-angle sensor, wired as in SYSTEM.md 3.
 //
-// Inputs (SteeringPlantInputs): pump flow [L/min], oil temperature [C], automatic mode
+// Inputs (SteeringPlantInputs): pump flow [L/min], automatic mode
 //   (directional valve energised: pump flow passes the EHPV first), EHPV spool command
 //   [-1, 1] and block, EPS motor torque command [N m], HIL load coefficient, extra resistance.
 // State : EHPV spool; column, rotor; cylinder position, velocity, chamber pressures.
@@ -43,7 +43,6 @@ struct SteeringPlantParams {
 
 struct SteeringPlantInputs {
   double pump_flow_lpm = 19.3;
-  double oil_temperature_c = 40.0;
   bool automatic_mode = true;
   double ehpv_command = 0.0;  ///< signed spool command, set-point / 250
   bool ehpv_block = true;

@@ -25,7 +25,25 @@ void FieldConfig::Validate() const {
     ThrowConfigError("path.file", "\"\"", "path.kind = \"file\" needs a file");
   }
   RequireInRange("path.corner_radius_m", path.corner_radius_m, 0.0, 1000.0);
-  if (path.kind != PathKind::kNone) BuildPath(*this);  // a bad file is reported now
+}
+
+namespace {
+bool Holds(const FieldConfig& f) {
+  const LoadedPath& l = f.loaded;
+  return l.path && l.spec == f.path && l.origin_lat_deg == f.origin_lat_deg &&
+         l.origin_lon_deg == f.origin_lon_deg && l.origin_height_m == f.origin_height_m;
+}
+}  // namespace
+
+void LoadPath(FieldConfig& f) {
+  if (Holds(f)) return;
+  f.loaded = {std::make_shared<const guidance::Path>(BuildPath(f)), f.path, f.origin_lat_deg, f.origin_lon_deg,
+              f.origin_height_m};
+}
+
+std::shared_ptr<const guidance::Path> ReferencePath(const FieldConfig& f) {
+  if (Holds(f)) return f.loaded.path;
+  return std::make_shared<const guidance::Path>(BuildPath(f));
 }
 
 guidance::Path BuildPath(const FieldConfig& f) {

@@ -15,6 +15,7 @@
 // The local ENU frame is tangent at (origin_lat_deg, origin_lon_deg, origin_height_m).
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "ecu/gnss_node.h"
@@ -32,6 +33,15 @@ struct PathSpec {
   guidance::Test2PathParams test2;
   std::string file;              ///< CSV or GeoJSON (docs/guidance.md, Path files)
   double corner_radius_m = 0.0;  ///< file polylines: corners rounded to this radius
+  friend bool operator==(const PathSpec&, const PathSpec&) = default;
+};
+
+/// A path built from its spec and the field's origin, kept so that a path file is read once
+/// per scenario (at load) and handed down, not re-read by every user.
+struct LoadedPath {
+  std::shared_ptr<const guidance::Path> path;
+  PathSpec spec;
+  double origin_lat_deg = 0.0, origin_lon_deg = 0.0, origin_height_m = 0.0;
 };
 
 struct FieldConfig {
@@ -41,6 +51,8 @@ struct FieldConfig {
   ecu::GnssNodeConfig gnss;
   ecu::PathTrackerConfig tracker;
   PathSpec path;
+  /// The path `path` stands for, set by LoadPath (the scenario loader calls it).
+  LoadedPath loaded;
   /// Local frame origin: the thesis's test field (Seoul, project choice: SYSTEM.md gives no
   /// coordinates).
   double origin_lat_deg = 37.54;
@@ -57,10 +69,17 @@ struct FieldConfig {
 
   double speed_mps() const { return speed_kmh / 3.6; }
   vehicle::LocalFrame Frame() const { return {origin_lat_deg, origin_lon_deg, origin_height_m}; }
+  /// Parameters only: no file is read (LoadPath does that).
   void Validate() const;
 };
 
-/// The reference path of a FieldConfig (empty for PathKind::kNone). Throws ConfigError.
+/// Builds the reference path of a FieldConfig (empty for PathKind::kNone), reading a path file.
+/// Throws ConfigError naming path.file.
 guidance::Path BuildPath(const FieldConfig& field);
+/// Sets field.loaded from field.path, unless it already holds the path of this spec and origin.
+void LoadPath(FieldConfig& field);
+/// The reference path: field.loaded when it matches field.path (the scenario's, read once),
+/// otherwise built now (configurations made in code). Throws ConfigError.
+std::shared_ptr<const guidance::Path> ReferencePath(const FieldConfig& field);
 
 }  // namespace ehsteer::sim

@@ -14,7 +14,6 @@ namespace ehsteer::sim {
 
 void SimConfig::Validate() const {
   RequireInRange("pump_flow_lpm", pump_flow_lpm, 0.0, plant.pump.max_flow_lpm);
-  RequireInRange("oil_temperature_c", oil_temperature_c, -30.0, 120.0);
   RequireInRange("duration_s", duration_s, 0.01, 3600.0 * 24);
   RequireInRange("sim.plant_step_s", plant_step_s, 1e-6, 1e-3);
   RequireInRange("sim.log_period_s", log_period_s, plant_step_s, 10.0);
@@ -136,7 +135,6 @@ HilRig::HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& 
   }
   plant_.SetAngle(config.initial_angle_deg);
   in_.pump_flow_lpm = config.pump_flow_lpm;
-  in_.oil_temperature_c = config.oil_temperature_c;
   in_.automatic_mode = ehpv_;  // EPS tests: directional valve off, pump flow to the orbitrol
   orifice_m2_ = HilOrificeAreaM2(config);
   in_.load_quadratic_n_s2_m2 =
@@ -154,7 +152,8 @@ HilRig::HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& 
   load_rng_.seed(field.load_seed);
   const vehicle::LocalFrame frame = field.Frame();
   vehicle::TractorState start;
-  const guidance::Path path = BuildPath(field);
+  const auto reference = ReferencePath(field);
+  const guidance::Path& path = *reference;
   if (!path.empty()) {
     const auto p0 = path.Start();
     start.x_m = p0.x_m - field.initial_lateral_m * std::sin(p0.heading_rad);
@@ -266,7 +265,7 @@ void HilRig::Log(TimeNs now, SimSeries& s) const {
 }
 
 SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress) {
-  config.Validate();
+  // The configuration is validated by the rig below (and by the scenario loader before that).
   const auto wall_start = std::chrono::steady_clock::now();
   SimResult result;
   can::VirtualBus bus1(ChannelParams(1));

@@ -50,7 +50,6 @@ struct SimConfig {
   SteeringSystem system = SteeringSystem::kEhpv;
   plant::SteeringPlantParams plant;
   double pump_flow_lpm = 19.3;
-  double oil_temperature_c = 40.0;
   LoadConfig load;
   ecu::SteeringEcuConfig ecu;
   ecu::PvedNodeConfig pved;

@@ -57,7 +57,7 @@ bool Tractor::Step(const TractorInputs& in, double dt_s) {
     return false;
   }
   TractorState& s = state_;
-  if (params_.disturbances_enabled) {
+  if (params_.disturbances) {
     const double a_slip = std::exp(-dt_s / params_.lateral_slip_correlation_s);
     s.lateral_slip_m_s = a_slip * s.lateral_slip_m_s + params_.lateral_slip_std_m_s *
                                                            std::sqrt(1.0 - a_slip * a_slip) *

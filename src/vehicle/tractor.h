@@ -36,7 +36,7 @@ struct TractorParams {
   double max_steer_rad = 0.61;
 
   /// Ground disturbances (off by default; defaults are "sandy-loam field" project choices).
-  bool disturbances_enabled = false;
+  bool disturbances = false;
   double lateral_slip_std_m_s = 0.02;
   double lateral_slip_correlation_s = 2.0;
   double yaw_rate_noise_std_rad_s = 0.002;

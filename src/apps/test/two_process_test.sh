@@ -13,6 +13,10 @@ trap '[ -n "$ecu_pid" ] && kill $ecu_pid 2>/dev/null; rm -rf "$out"' EXIT
 
 # Ten periods of the sine: the RMS of a stick-slip loop varies from run to run over fewer.
 "$EHSTEER" run "$scenario" --set duration_s=41 --out "$out/inproc" --json > "$out/inproc.json"
+# The ECU process does not run the twin: it is given the dead time the in-process run used.
+tau=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["config"]["tau_dt_s"])' "$out/inproc.json")
+check "an ECU without controller.tau_dt_s refuses to start (exit 2, names the key)" \
+  "\"$EHSTEER\" ecu --config $scenario --can1 udp:127.0.0.1:1,2 --can2 udp:127.0.0.1:3,4 --duration 1 2>&1 >/dev/null | grep -q 'controller.tau_dt_s'"
 
 # run_pair N: one ECU process and one plant process; writes $out/N/verdict (ok|bad).
 run_pair() {
@@ -21,7 +25,7 @@ run_pair() {
   # Ports from the PID and attempt, so parallel runs on one machine do not collide.
   local base=$((20000 + ($$ % 300) * 20 + $1 * 10))
   local c1p=$base c1e=$((base + 1)) c2p=$((base + 2)) c2e=$((base + 3))
-  "$EHSTEER" ecu --config "$scenario" --can1 "udp:127.0.0.1:$c1e,$c1p" --can2 "udp:127.0.0.1:$c2e,$c2p" \
+  "$EHSTEER" ecu --config "$scenario" --set "controller.tau_dt_s=$tau" --can1 "udp:127.0.0.1:$c1e,$c1p" --can2 "udp:127.0.0.1:$c2e,$c2p" \
     --duration 43 --sched-fifo --log "$d/ecu.csv" > "$d/ecu.txt" 2>&1 &
   ecu_pid=$!
   sleep 0.3

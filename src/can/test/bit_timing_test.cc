@@ -118,6 +118,27 @@ TEST(FrameBits, LengthStaysWithinUnstuffedAndWorstCaseBounds) {
   EXPECT_LE(FrameBitLength(eight), 160);
 }
 
+TEST(FrameBits, WordParallelLengthEqualsTheBitByBitReference) {
+  // Random frames with long runs (data nibbles 0x0/0xF, all-ones identifiers) and plain random
+  // ones: the hot-path FrameBitLength must agree with the bit-by-bit reference on every one.
+  std::mt19937 rng(11898);
+  int checked = 0;
+  for (int i = 0; i < 20000; ++i) {
+    Frame f;
+    f.extended = (i % 3) != 0;
+    const std::uint32_t id_mask = f.extended ? 0x1FFFFFFFu : 0x7FFu;
+    f.id = (i % 7 == 0 ? 0xFFFFFFFFu : static_cast<std::uint32_t>(rng())) & id_mask;
+    f.dlc = static_cast<std::uint8_t>(rng() % 9);
+    for (auto& b : f.data) {
+      const unsigned r = rng();
+      b = static_cast<std::uint8_t>(i % 2 == 0 ? ((r & 1u) ? 0xF0 : 0x00) | ((r & 2u) ? 0x0F : 0x00) : r);
+    }
+    ASSERT_EQ(FrameBitLength(f), ReferenceFrameBitLength(f)) << "frame " << i << " id " << f.id;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 20000);
+}
+
 TEST(Arbitration, LowerIdentifierWinsAndStandardBeatsExtendedOnEqualBase) {
   const Frame std_123 = MakeFrame(0x123, false, {});
   const Frame ext_123 = MakeFrame(0x123u << 18, true, {});

@@ -12,9 +12,9 @@ constexpr double kTol = 1e-9;
 
 SteeringControllerParams POnly() {
   SteeringControllerParams p;
-  p.dead_time_enabled = false;
-  p.dead_band_enabled = false;
-  p.static_friction_enabled = false;
+  p.dead_time = false;
+  p.dead_band = false;
+  p.static_friction = false;
   return p;
 }
 
@@ -30,7 +30,7 @@ TEST(SteeringControllerTest, ProportionalTermScalesErrorSoThat250MeansFiftyDegPe
 
 TEST(SteeringControllerTest, DeadBandTransformLeavesTheDeadZoneAtOnce) {
   auto p = POnly();
-  p.dead_band_enabled = true;
+  p.dead_band = true;
   SteeringController c(p);
   const auto out = c.Step(Engaged(0.5, 0.0), kDt);
   const double x = 5.0 * p.kp_per_s * 0.5;
@@ -42,7 +42,7 @@ TEST(SteeringControllerTest, DeadBandTransformLeavesTheDeadZoneAtOnce) {
 
 TEST(SteeringControllerTest, DeadTimeFeedforwardIsTauTimesTargetRate) {
   auto p = POnly();
-  p.dead_time_enabled = true;
+  p.dead_time = true;
   p.tau_dt_s = 0.1;
   p.target_rate_filter_s = 0.0;
   SteeringController c(p);
@@ -53,7 +53,7 @@ TEST(SteeringControllerTest, DeadTimeFeedforwardIsTauTimesTargetRate) {
 
 TEST(SteeringControllerTest, StaticFrictionImpulseFiresOnceOnReversalForItsDuration) {
   auto p = POnly();
-  p.static_friction_enabled = true;
+  p.static_friction = true;
   p.target_rate_filter_s = 0.0;
   SteeringController c(p);
   double target = 0.0;
@@ -75,7 +75,7 @@ TEST(SteeringControllerTest, StaticFrictionImpulseFiresOnceOnReversalForItsDurat
 
 TEST(SteeringControllerTest, NoImpulseWhileTheErrorIsBelowTheThreshold) {
   auto p = POnly();
-  p.static_friction_enabled = true;
+  p.static_friction = true;
   p.target_rate_filter_s = 0.0;
   SteeringController c(p);
   double target = 0.0;

@@ -25,11 +25,28 @@ TEST(NetworkTest, ValveCommandsAreAtLeastTenMillisecondsApart) {
 
 TEST(NetworkTest, TheGnssRowsAgreeWithTheDatabase) {
   EXPECT_EQ(Schedule(MessageId::kGnssPosition).period_ns, can::kGnssPositionPeriodNs);
-  EXPECT_EQ(Schedule(MessageId::kGnssPosition).priority, can::kGnssPositionPriority);
+  EXPECT_EQ(Schedule(MessageId::kGnssPosition).priority(), can::kGnssPositionPriority);
   EXPECT_EQ(Schedule(MessageId::kVesselHeading).period_ns, can::kVesselHeadingPeriodNs);
-  EXPECT_EQ(Schedule(MessageId::kVesselHeading).priority, can::kVesselHeadingPriority);
-  EXPECT_EQ(Schedule(MessageId::kSpeed).priority, can::kSpeedPriority);
-  EXPECT_EQ(Schedule(MessageId::kAttitude).priority, can::kAttitudePriority);
+  EXPECT_EQ(Schedule(MessageId::kVesselHeading).priority(), can::kVesselHeadingPriority);
+  EXPECT_EQ(Schedule(MessageId::kSpeed).priority(), can::kSpeedPriority);
+  EXPECT_EQ(Schedule(MessageId::kAttitude).priority(), can::kAttitudePriority);
+}
+
+TEST(NetworkTest, EveryPeriodThatDiffersFromTheDatabaseSaysWhy) {
+  for (const auto& m : kNetworkSchedule) {
+    ASSERT_NE(m.spec, nullptr);
+    if (m.period_ns != m.spec->database_period_ns) {
+      EXPECT_FALSE(m.why_period.empty()) << m.name() << ": sent every " << m.period_ns
+                                         << " ns, database " << m.spec->database_period_ns << " ns";
+    }
+  }
+}
+
+TEST(NetworkTest, TheValveCommandIsSentFasterThanTheDatabaseRecommendsAndSaysWhy) {
+  const MessageSchedule& avc = Schedule(MessageId::kAuxValveCommand);
+  EXPECT_EQ(avc.spec->database_period_ns, can::kAuxValveCommandPeriodNs);
+  EXPECT_LT(avc.period_ns, avc.spec->database_period_ns);
+  EXPECT_NE(avc.why_period.find("dead time"), std::string_view::npos);
 }
 
 }  // namespace

@@ -101,7 +101,7 @@ TEST(FieldScenarioTest, TheEightThesisFieldScenariosParse) {
     EXPECT_DOUBLE_EQ(s.sim.pump_flow_lpm, f.pump_flow_lpm);
     EXPECT_EQ(s.repetitions, 3);
     EXPECT_EQ(s.sim.load.kind, sim::LoadKind::kField);
-    EXPECT_TRUE(s.sim.field.tractor.disturbances_enabled);
+    EXPECT_TRUE(s.sim.field.tractor.disturbances);
     EXPECT_EQ(s.sim.field.path.kind, f.path);
     if (f.path != PathKind::kNone) {
       EXPECT_EQ(s.sim.field.tracker.law, ecu::TrackingLaw::kChainedForm);
@@ -184,6 +184,40 @@ file = "paths/line.csv"
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("paths/paths/line.csv"), std::string::npos) << e.what();
   }
+}
+
+TEST(FieldScenarioTest, APathFileIsReadOnceAtLoadAndHandedDown) {
+  // Loading reads the file; the runs (two repetitions, metrics) use what was read. Deleting the
+  // file after loading shows that nothing reads it again.
+  TempDir dir;
+  const fs::path csv = dir.path() / "line.csv";
+  {
+    std::ofstream f(csv);
+    f << "x_m,y_m\n0,0\n6,0\n";
+  }
+  Scenario s = ParseScenario(R"(
+name = "read-once"
+duration_s = 20.0
+repetitions = 2
+[field]
+enabled = true
+speed_kmh = 5.0
+[path]
+kind = "file"
+file = "line.csv"
+)", (dir.path() / "x.toml").string());
+  ApplySetting(s, "field.speed_kmh=6");  // a setting that does not touch the path keeps it
+  const auto loaded = s.sim.field.loaded.path;
+  ASSERT_NE(loaded, nullptr);
+  EXPECT_EQ(sim::ReferencePath(s.sim.field), loaded);
+  fs::remove(csv);
+  RunOptions opt;
+  opt.out_dir = (dir.path() / "out").string();
+  opt.plots = false;
+  const RunOutput out = RunScenario(s, opt);
+  EXPECT_TRUE(out.doc["metrics"]["rms_tracking_error_straight_m"].is_number()) << out.doc["metrics"].dump();
+  // Changing the path's spec loads the new one (and names the file when it is missing).
+  EXPECT_THROW(ApplySetting(s, "path.corner_radius_m=1"), ConfigError);
 }
 
 TEST(FieldScenarioTest, RepetitionsMustBeAtLeastOne) {

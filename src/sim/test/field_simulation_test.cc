@@ -18,10 +18,10 @@ SimConfig Field(SteeringSystem system, PathKind path, double speed_kmh) {
   c.name = "field-test";
   c.system = system;
   c.pump_flow_lpm = speed_kmh < 3.0 ? 21.1 : 12.0;
-  c.ecu.controller.dead_time_enabled = true;
+  c.ecu.controller.dead_time = true;
   c.ecu.controller.tau_dt_s = 0.19;
-  c.ecu.controller.dead_band_enabled = true;
-  c.ecu.controller.static_friction_enabled = true;
+  c.ecu.controller.dead_band = true;
+  c.ecu.controller.static_friction = true;
   c.load.kind = LoadKind::kField;
   c.field.enabled = true;
   c.field.speed_kmh = speed_kmh;
@@ -188,7 +188,7 @@ TEST(FieldSimulationTest, TrackerAndEcuMustListenToTheSameSource) {
 
 TEST(FieldSimulationTest, AnRtkOutageDegradesToFloatAndTheTrackingWithIt) {
   auto base = Field(SteeringSystem::kEhpv, PathKind::kTest2, 5.5);
-  base.field.tractor.disturbances_enabled = false;
+  base.field.tractor.disturbances = false;
   auto outage = base;
   outage.field.rtk_outage_start_s = 20.0;
   outage.field.rtk_outage_duration_s = 30.0;
@@ -201,7 +201,7 @@ TEST(FieldSimulationTest, AnRtkOutageDegradesToFloatAndTheTrackingWithIt) {
 
 TEST(FieldSimulationTest, SeedsMakeRunsRepeatableAndDifferent) {
   auto c = Field(SteeringSystem::kEhpv, PathKind::kTest2, 5.5);
-  c.field.tractor.disturbances_enabled = true;
+  c.field.tractor.disturbances = true;
   c.duration_s = 20.0;
   const auto a = RunSimulation(c);
   const auto b = RunSimulation(c);

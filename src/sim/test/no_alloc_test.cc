@@ -40,13 +40,13 @@ TEST(NoAllocationTest, PlantStepAllocatesNothing) {
 // both buses - allocates nothing once running (the set-up and the log are outside the loop).
 TEST(NoAllocationTest, FieldLoopAllocatesNothingOnceRunning) {
   sim::SimConfig c;
-  c.ecu.controller.dead_time_enabled = true;
-  c.ecu.controller.static_friction_enabled = true;
+  c.ecu.controller.dead_time = true;
+  c.ecu.controller.static_friction = true;
   c.ecu.controller.low_pass_enabled = true;
   c.load.kind = sim::LoadKind::kField;
   c.field.enabled = true;
   c.field.speed_kmh = 5.5;
-  c.field.tractor.disturbances_enabled = true;
+  c.field.tractor.disturbances = true;
   c.field.path.kind = sim::PathKind::kTest1;
   can::VirtualBus bus1(sim::ChannelParams(1));
   can::VirtualBus bus2(sim::ChannelParams(2));

@@ -88,7 +88,7 @@ TEST(TractorTest, AntennaSitsAheadOfTheRearAxleAlongTheHeading) {
 
 TEST(TractorTest, LateralSlipHasTheConfiguredStationaryStatisticsWithASeed) {
   TractorParams p;
-  p.disturbances_enabled = true;
+  p.disturbances = true;
   p.seed = 42;
   Tractor tractor(p);
   const double dt = 0.01;
@@ -120,7 +120,7 @@ TEST(TractorTest, LateralSlipHasTheConfiguredStationaryStatisticsWithASeed) {
 
 TEST(TractorTest, DisturbancesAreReproducibleForASeedAndDifferForAnother) {
   TractorParams p;
-  p.disturbances_enabled = true;
+  p.disturbances = true;
   p.seed = 7;
   Tractor a(p);
   Tractor b(p);
