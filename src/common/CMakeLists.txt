@@ -5,3 +5,5 @@ target_link_libraries(ehsteer_common PUBLIC fmt::fmt)
 # Test support: a counting global operator new (common/test/counting_allocator.h).
 add_library(ehsteer_counting_allocator STATIC test/counting_allocator.cc)
 target_include_directories(ehsteer_counting_allocator PUBLIC ${PROJECT_SOURCE_DIR}/src)
+
+ehsteer_add_tests(common_tests SOURCES test/table_test.cc LIBS ehsteer_common ehsteer_counting_allocator)
