@@ -65,7 +65,7 @@ void MaybeSchedFifo(bool want, std::ostream& out) {
 
 // The process's configuration: the file, then every --set (validated once, after all).
 experiments::Scenario LoadConfig(const ProcessOptions& o) {
-  experiments::Scenario sc = LoadConfig(o);
+  experiments::Scenario sc = experiments::LoadScenario(o.config);
   experiments::ApplySettings(sc, o.sets);
   return sc;
 }

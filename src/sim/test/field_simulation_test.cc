@@ -229,7 +229,13 @@ TEST(FieldSimulationTest, BadFieldSettingsAreConfigErrorsNamingTheKey) {
   bad = c;
   bad.field.path.kind = PathKind::kFile;
   bad.field.path.file = "/nonexistent/field.csv";
-  expect_error(bad, "field.csv");
+  EXPECT_NO_THROW(bad.Validate()) << "validation reads no file";
+  try {
+    LoadPath(bad.field);  // the scenario loader's one read of the file
+    ADD_FAILURE() << "expected a ConfigError for the missing path file";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("field.csv"), std::string::npos) << e.what();
+  }
   bad = c;
   bad.field.enabled = false;
   expect_error(bad, "load.kind");
