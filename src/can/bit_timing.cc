@@ -73,8 +73,8 @@ int StuffBitCount(const std::uint8_t* bits, int count) {
 namespace {
 
 // Word-parallel form of the same computation for the bus model's hot path (every frame on a
-// virtual bus): the stuffing region as one 128-bit word, MSB first; CRC-15 a byte at a time
-// from a table; stuff bits counted per run of equal bits instead of per bit. The bit-per-byte
+// virtual bus): the stuffing region as one 128-bit word, MSB first; CRC-15 and the stuff-bit
+// count a byte at a time from tables. The bit-per-byte
 // functions above stay the reference it is tested against (test/bit_timing_test.cc).
 __extension__ typedef unsigned __int128 Bits128;
 
@@ -102,14 +102,6 @@ struct PackedBits {
   }
 };
 
-int LeadingZeros(Bits128 x) {
-  const auto hi = static_cast<std::uint64_t>(x >> 64);
-  const auto lo = static_cast<std::uint64_t>(x);
-  if (hi != 0) return __builtin_clzll(hi);
-  if (lo != 0) return 64 + __builtin_clzll(lo);
-  return 128;
-}
-
 std::uint16_t PackedCrc15(const PackedBits& b) {
   std::uint16_t crc = 0;
   const int bytes = b.count / 8;
@@ -126,21 +118,63 @@ std::uint16_t PackedCrc15(const PackedBits& b) {
   return crc;
 }
 
-// A run of r equal bits, entered with `carry` equal bits already counted (the complementary
-// stuff bit that ended the previous run counts towards this one), holds (r + carry) / 5 stuff
-// bits; when it ends exactly on one, that stuff bit starts the next run.
+// Stuffing as a state machine over the bits: the state is the last bit sent (0, 1, or none yet)
+// and the length of its run (1..4); a fifth equal bit inserts a complementary stuff bit, which
+// starts a new run of 1. A table gives, per state and data byte, the state after the byte and
+// the stuff bits it inserted.
+struct StuffState {
+  std::uint8_t last = 2;  // 2: no bit yet
+  std::uint8_t run = 0;
+};
+constexpr int StateIndex(StuffState s) { return s.last == 2 ? 0 : 1 + s.last * 4 + (s.run - 1); }
+constexpr StuffState StateOf(int index) {
+  if (index == 0) return {};
+  return {static_cast<std::uint8_t>((index - 1) / 4), static_cast<std::uint8_t>((index - 1) % 4 + 1)};
+}
+constexpr int StuffStep(StuffState& s, unsigned bit) {
+  if (bit == s.last) {
+    ++s.run;
+  } else {
+    s.last = static_cast<std::uint8_t>(bit);
+    s.run = 1;
+  }
+  if (s.run < 5) return 0;
+  s.last = static_cast<std::uint8_t>(1 - s.last);
+  s.run = 1;
+  return 1;
+}
+constexpr int kStuffStates = 9;
+struct StuffEntry {
+  std::uint8_t next_state;
+  std::uint8_t stuffed;
+};
+constexpr std::array<std::array<StuffEntry, 256>, kStuffStates> MakeStuffTable() {
+  std::array<std::array<StuffEntry, 256>, kStuffStates> table{};
+  for (int state = 0; state < kStuffStates; ++state) {
+    for (unsigned byte = 0; byte < 256; ++byte) {
+      StuffState s = StateOf(state);
+      int stuffed = 0;
+      for (int i = 7; i >= 0; --i) stuffed += StuffStep(s, (byte >> i) & 1u);
+      table[static_cast<std::size_t>(state)][byte] = {static_cast<std::uint8_t>(StateIndex(s)),
+                                                      static_cast<std::uint8_t>(stuffed)};
+    }
+  }
+  return table;
+}
+constexpr auto kStuffTable = MakeStuffTable();
+
 int PackedStuffBitCount(const PackedBits& b) {
   int stuffed = 0;
-  int carry = 0;
-  for (int pos = 0; pos < b.count;) {
-    const Bits128 rest = b.word << pos;
-    const bool one = static_cast<unsigned>(rest >> 127) & 1u;
-    const int run = std::min(LeadingZeros(one ? ~rest : rest), b.count - pos);
-    const int effective = run + carry;
-    stuffed += effective / 5;
-    carry = effective % 5 == 0 ? 1 : 0;
-    pos += run;
+  int state = 0;
+  const int bytes = b.count / 8;
+  for (int k = 0; k < bytes; ++k) {
+    const auto byte = static_cast<unsigned>(b.word >> (120 - 8 * k)) & 0xFFu;
+    const StuffEntry e = kStuffTable[static_cast<std::size_t>(state)][byte];
+    stuffed += e.stuffed;
+    state = e.next_state;
   }
+  StuffState s = StateOf(state);
+  for (int i = bytes * 8; i < b.count; ++i) stuffed += StuffStep(s, static_cast<unsigned>(b.word >> (127 - i)) & 1u);
   return stuffed;
 }
 

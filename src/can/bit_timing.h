@@ -36,7 +36,7 @@ StuffRegion BuildStuffRegion(const Frame& frame);
 /// Number of stuff bits the transmitter inserts in `bits`.
 int StuffBitCount(const std::uint8_t* bits, int count);
 /// Bits the frame occupies the bus: stuffed SOF..CRC + delimiter/ACK/EOF + intermission.
-/// Word-parallel (table CRC, stuffing counted per run): the bus model's hot path.
+/// Byte-wise (table CRC-15, table stuffing state machine): the bus model's hot path.
 int FrameBitLength(const Frame& frame);
 /// The same length computed bit by bit from BuildStuffRegion, Crc15 and StuffBitCount: the
 /// reference FrameBitLength is tested against.
