@@ -42,3 +42,12 @@ add_test(NAME field_process_tests
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test/field_process_test.sh
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(field_process_tests PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
+
+# Golden trajectories (docs/golden.md): the one command that rewrites them on purpose, after a
+# change of the model; review and commit the diff of src/experiments/test/golden/.
+add_custom_target(golden-regenerate
+  COMMAND ehsteer golden --regenerate --source-dir ${PROJECT_SOURCE_DIR}
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  DEPENDS ehsteer
+  USES_TERMINAL
+  COMMENT "Regenerating the golden trajectories in src/experiments/test/golden")

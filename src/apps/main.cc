@@ -6,6 +6,7 @@
 //   ehsteer identify deadtime [--scenario FILE] [--set key=value]...
 //   ehsteer keys [FILE]
 //   ehsteer bench [--json] [--seconds S] [--field-seconds S]
+//   ehsteer golden [--regenerate] [--source-dir DIR]
 //   ehsteer ecu|plant --config FILE --can1 SPEC --can2 SPEC [--duration S] [--sched-fifo] ...
 //   ehsteer tracker --config FILE --can1 SPEC [--duration S] [--sched-fifo] [--log FILE]
 //   ehsteer can decode FILE [--limit N]
@@ -23,6 +24,7 @@
 #include "apps/process_commands.h"
 #include "apps/can_commands.h"
 #include "common/error.h"
+#include "experiments/golden.h"
 #include "experiments/identify.h"
 #include "experiments/plot.h"
 #include "experiments/reproduce.h"
@@ -233,6 +235,13 @@ int main(int argc, char** argv) {
   bench->add_option("--field-seconds", bench_field_s,
                     "simulated seconds of the path-tracking field run (default 3600; 0 skips it)");
 
+  // Golden trajectories (docs/golden.md): compare the reference runs, or rewrite them on purpose.
+  bool golden_regenerate = false;
+  std::string golden_source = ".";
+  auto* golden = app.add_subcommand("golden", "compare the golden trajectories with the twin, or regenerate them");
+  golden->add_flag("--regenerate", golden_regenerate, "rewrite " + std::string(kGoldenDir) + "/*.csv from the twin");
+  golden->add_option("--source-dir", golden_source, "the source tree (default: the working directory)");
+
   ehsteer::apps::CanCommands can_commands(app);
 
   try {
@@ -252,6 +261,7 @@ int main(int argc, char** argv) {
       return Reproduce(ro, std::cout) == 0 ? 0 : 1;
     }
     if (*iv) return CmdIdentifyValve(flow, file, sets, out, json);
+    if (*golden) return RunGolden(golden_source, golden_regenerate, std::cout) == 0 ? 0 : 1;
     if (*compare) {
       std::vector<Scenario> scs;
       for (const auto& f : compare_files) scs.push_back(LoadWithSettings(f, sets));

@@ -13,6 +13,7 @@
 
 #include "common/error.h"
 #include "experiments/identify.h"
+#include "experiments/ledger.h"
 #include "experiments/plot.h"
 #include "experiments/report.h"
 #include "experiments/runner.h"
@@ -162,6 +163,9 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
   for (const auto& f : files) scenarios.push_back(LoadScenario(f));  // all valid before any runs
 
   fs::create_directories(opt.out_dir);
+  // The calibration ledger opens the output: what the twin was given, before what it predicts.
+  const auto ledger = BuildLedger(scenarios);
+  table << LedgerText(ledger) << "\n";
   const auto start = std::chrono::steady_clock::now();
   std::vector<ReportEntry> entries;
   std::vector<FieldPair> pairs;
@@ -199,9 +203,9 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
           (eps ? it->eps_sd : it->ehpv_sd) = out.doc["metrics_spread"];
         }
       }
-      if (sc.repetitions > 1) e.notes += fmt::format("\n{} repetitions: the table shows their mean", sc.repetitions);
       e.notes = sc.description + fmt::format("\ntau_DT = {} ({})", Cell(out.doc["config"]["tau_dt_s"]),
                                              out.doc["config"]["tau_dt_source"].get<std::string>());
+      if (sc.repetitions > 1) e.notes += fmt::format("\n{} repetitions: the table shows their mean", sc.repetitions);
       if (!out.plot_error.empty()) e.notes += "\nplot not drawn: " + out.plot_error;
       entries.push_back(e);
       if (opt.progress) std::cerr << fmt::format(" {:.2f} s\n", out.result.wall_time_s);
@@ -228,8 +232,8 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
   WriteHtmlReport(report, "ehsteer: the thesis's rig and field tests on the digital twin", entries, kColumns,
                   fmt::format("<p>{} scenarios from <code>{}</code>, run in {:.2f} s. Every figure "
                               "comes from the twin's physics and the calibration data of "
-                              "SYSTEM.md; the thesis's result tables were not used.</p>",
-                              scenarios.size(), opt.scenario_dir, wall));
+                              "SYSTEM.md; the thesis's result tables were not used.</p>\n{}",
+                              scenarios.size(), HtmlEscape(opt.scenario_dir), wall, LedgerHtml(ledger)));
   table << fmt::format("{} scenarios in {:.2f} s; report: {}\n", scenarios.size(), wall, report);
   return failed;
 }

@@ -1,5 +1,6 @@
 // `ehsteer reproduce`: every scenario of a folder (scenarios/thesis by default), one table on
-// stdout, and an HTML report with every plot and the valve identification.
+// stdout, and an HTML report with every plot and the valve identification. Both open with the
+// calibration ledger (ledger.h): every parameter, its value and where it comes from.
 #pragma once
 
 #include <ostream>

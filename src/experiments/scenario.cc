@@ -11,6 +11,7 @@
 #include <toml++/toml.h>
 
 #include "common/error.h"
+#include "experiments/key_sources.h"
 
 namespace ehsteer::experiments {
 
@@ -473,7 +474,11 @@ sim::SimConfig RepetitionConfig(const Scenario& s, int index) {
 std::vector<KeyInfo> ListKeys(Scenario& s) {
   Registry reg(s);
   std::vector<KeyInfo> out;
-  for (const auto& k : reg.keys()) out.push_back({k.name, k.type, k.get()});
+  for (const auto& k : reg.keys()) {
+    const KeySource* src = FindKeySource(k.name);  // the calibration ledger's text (key_sources.cc)
+    out.push_back({k.name, k.type, k.get(), src ? std::string(ToString(src->kind)) : "",
+                   src ? std::string(src->text) : ""});
+  }
   return out;
 }
 

@@ -34,6 +34,8 @@ struct KeyInfo {
   std::string key;
   std::string type;  ///< "number", "bool", "string", "integer"
   std::string value;
+  std::string source_kind;  ///< where the value comes from (key_sources.h): "thesis", "fitted", ...
+  std::string source;       ///< its section, document and page, or its rule; "" when not stated
 };
 
 /// Loads a scenario file. Throws ConfigError("<file>: <key> = <value>: <why>").

@@ -1,0 +1,222 @@
+#include "experiments/key_sources.h"
+
+namespace ehsteer::experiments {
+
+namespace {
+constexpr SourceKind T = SourceKind::kThesis;
+constexpr SourceKind D = SourceKind::kDatasheet;
+constexpr SourceKind F = SourceKind::kFitted;
+constexpr SourceKind C = SourceKind::kChoice;
+constexpr SourceKind S = SourceKind::kTest;
+constexpr SourceKind L = SourceKind::kLabel;
+}  // namespace
+
+const std::vector<KeySource>& KeySources() {
+  static const std::vector<KeySource> sources = {
+      {"name", L, "the scenario's name: base name of its output files"},
+      {"description", L, "free text for the report"},
+      {"system", S, "SYSTEM.md 10: each test is run with the EHPV and with the EPS"},
+      {"duration_s", S, "run setting: long enough for the test (a path run ends at the path's end)"},
+      {"pump_flow_lpm", S,
+       "SYSTEM.md 4.2, 5, 10: 19.3 L/min on the HIL rig; about 10.5 L/min for the tractor step; about 21.1 "
+       "(2 km/h) and 12 L/min (5.5 km/h) on the field"},
+      {"oil_temperature_c", C, "rule: the 40 C reference of VG 46, at which the valve fit is taken (the thesis gives none)"},
+      {"initial_angle_deg", S, "run setting: tests start at rest, straight ahead"},
+      {"sim.plant_step_s", C, "rule: the largest step whose halving moves the HIL sine RMS by < 2 % (docs/plant.md, Integration)"},
+      {"sim.log_period_s", S, "run setting: 100 Hz rows; the thesis logged at 50 Hz (SYSTEM.md 10)"},
+      {"sim.ecu_phase_s", C, "rule: unsynchronised ECUs - the control step sees a wheel-angle sample 1 ms old"},
+      {"metrics.start_s", S, "run setting: periodic metrics skip the start-up"},
+      {"metrics.first_motion_threshold_deg", C, "rule: ten sensor noise sigmas (0.01 deg) - motion, not noise"},
+      {"target.kind", S, "SYSTEM.md 10: 10 deg step, +-5 deg / 0.25 Hz sine"},
+      {"target.amplitude_deg", S, "SYSTEM.md 10: 10 deg step, +-5 deg sine"},
+      {"target.frequency_hz", S, "SYSTEM.md 10: 0.25 Hz"},
+      {"target.start_s", S, "run setting: the target starts after the loop has settled at rest"},
+      {"target.offset_deg", S, "SYSTEM.md 10: sines about straight ahead"},
+      {"load.kind", S, "SYSTEM.md 4.4, 10: HIL load cylinder on the rig; the tractor's steering resistance on the tractor"},
+      {"load.orifice_area_mm2", F,
+       "HIL orifice: searched per run until the peak load equals load.peak_load_n (runner.cc ResolveLoadOrifice) - "
+       "the peak load is then an input, not a prediction"},
+      {"load.peak_load_n", T, "SYSTEM.md 4.4, 10: the HIL load ranges 0-1200 N and 0-2300 N"},
+      {"load.force_n", T, "SYSTEM.md 4.4: 656 N cylinder force with the front axle raised"},
+      {"load.cylinder_bore_m", C, "rule: a load cylinder of the steering cylinder's size class (the thesis does not size it)"},
+      {"load.cylinder_rod_m", C, "rule: as the bore (the thesis does not size it)"},
+      {"load.discharge_coefficient", C, "rule: the turbulent limit of a sharp orifice, about 0.7 (SYSTEM.md 4.4 names cd only)"},
+      {"load.seal_static_friction_n", C, "rule: half the steering cylinder's seal friction (a smaller bore); no datasheet (DATASHEETS.md 6)"},
+      {"load.seal_coulomb_friction_n", C, "rule: as the break-away, at 2/3 of it"},
+      {"controller.kp_per_s", F,
+       "set so that the twin shows the SYSTEM.md 5 EHPV step (0.7 s to the target) and HIL figures (docs/plant.md, Calibration)"},
+      {"controller.max_rate_deg_s", T, "SYSTEM.md 4.2, 6: +-250 stands for the 50 deg/s maximum steering rate"},
+      {"controller.max_setpoint", T, "SYSTEM.md 4.2: flow set-point 0-250 (ISOBUS Auxiliary Valve Command)"},
+      {"controller.dead_time", T, "SYSTEM.md 6, 10: dead-time compensator (ablation P, P+DT, P+DT+DB, P+DT+DB+SF)"},
+      {"controller.tau_dt_s", F,
+       "identified per scenario on the twin by `ehsteer identify deadtime` unless the scenario sets it "
+       "(SYSTEM.md 6: how tau_DT is identified is a project choice; docs/controllers.md)"},
+      {"controller.dead_band", T, "SYSTEM.md 6: dead-band compensator (inverse valve transform)"},
+      {"controller.transform_a", T, "SYSTEM.md 4.2: setpoint = 32.569 exp(0.0408 rate), the thesis's fit at 19.3 L/min"},
+      {"controller.transform_b_per_deg_s", T, "SYSTEM.md 4.2: the 0.0408 of the same fit"},
+      {"controller.static_friction", T, "SYSTEM.md 6: static-friction impulse compensator"},
+      {"controller.sf_threshold_deg", T, "SYSTEM.md 6: impulse when |error| > 0.2 deg at a change of direction"},
+      {"controller.sf_impulse", T, "SYSTEM.md 6: impulse I = 80 set-point units"},
+      {"controller.sf_duration_s", T, "SYSTEM.md 6: impulse lasting d = 0.06 s"},
+      {"controller.low_pass", T, "SYSTEM.md 6: the thesis's low-pass is an option, off in every closed-loop scenario"},
+      {"controller.low_pass_cutoff_hz", T, "SYSTEM.md 6: 0.83 Hz cut-off"},
+      {"controller.target_rate_filter_s", C, "rule: smooths the 0.01 deg quantised target before it is differentiated (docs/controllers.md)"},
+      {"ecu.control_period_s", C, "rule: 100 Hz control, within the PVED-CC's 10-100 ms command period (DATASHEETS.md 3, PVEDCC-TI p. 10)"},
+      {"ecu.target_timeout_s", C, "rule: the same 300 ms as the PVED-CC's own AVC timeout (DATASHEETS.md 3, PVEDCC-TI p. 11)"},
+      {"ecu.wheel_angle_timeout_s", C, "rule: five missed 10 ms wheel-angle samples"},
+      {"ecu.max_wheel_angle_deg", C, "rule: beyond the cylinder's +-30 deg end stops a reading is a sensor fault"},
+      {"ecu.extend_is_left", C, "rule: plumbing convention of the twin (the thesis does not say)"},
+      {"ecu.command_source", S, "run setting: Target Angle as in the thesis (SYSTEM.md 7); \"guidance\" is the steer-ready option"},
+      {"ecu.wheelbase_m", C, "rule: the tractor's wheelbase (tractor.wheelbase_m), for curvature <-> angle"},
+      {"ecu.max_steer_angle_deg", C, "rule: the cylinder's +-30 deg end stops (docs/plant.md, geometry)"},
+      {"ecu.guidance_timeout_s", C, "rule: CAN-DATABASE.md 7, Guidance System Command staleness"},
+      {"pved.command_timeout_s", D, "DATASHEETS.md 3: AVC timeout default 300 ms (PVEDCC-TI p. 11, 25, 29)"},
+      {"eps.column_per_wheel_deg", C, "rule: the twin's kinematic ratio at the centre, 360 x 18.65 cm2 / 120 cc x 2.147 mm/deg = 12.0"},
+      {"eps.max_column_rate_deg_s", F, "set so that the twin shows the SYSTEM.md 5 EPS step (0.42 s first motion, 1.5 s, 10 %)"},
+      {"eps.max_column_accel_deg_s2", F, "set against the SYSTEM.md 5 EPS step, as above"},
+      {"eps.kp_nm_per_deg", F, "set against the SYSTEM.md 5 EPS step, as above"},
+      {"eps.ki_nm_per_deg_s", F, "set against the SYSTEM.md 5 EPS step, as above"},
+      {"eps.kd_nm_s_per_deg", F, "set against the SYSTEM.md 5 EPS step, as above"},
+      {"eps.integral_limit_nm", C, "rule: anti-windup clamp of the PID's integral term, in column torque (docs/controllers.md)"},
+      {"eps.torque_limit_nm", T, "SYSTEM.md 2: EPS motor peak torque 0.84 N m (its current limit)"},
+      {"eps.control_period_s", C, "rule: a 1 kHz current/position loop, as motor modules run"},
+      {"eps.latency_s", F, "set so that the EPS step's first motion is near the SYSTEM.md 5 0.42 s (docs/plant.md, Calibration)"},
+      {"eps.target_timeout_s", C, "rule: the same 300 ms as the steering ECU's target timeout"},
+      {"eps.motor_rotor_inertia_kg_m2", T, "SYSTEM.md 2: rotor inertia 0.706e-5 kg m2"},
+      {"eps.motor_peak_torque_nm", T, "SYSTEM.md 2: peak torque 0.84 N m"},
+      {"eps.motor_no_load_speed_rpm", T, "SYSTEM.md 2: no-load speed 5200 rpm"},
+      {"eps.gear_ratio", C, "rule: SYSTEM.md 2 says only \"through gears\"; 15 lets 0.52 N m exceed the 1-3 N m wheel torque (DATASHEETS.md 7)"},
+      {"hydrostatic.overlap_deg", T, "SYSTEM.md 4.3: spool-sleeve overlap +-5 deg"},
+      {"hydrostatic.max_deflection_deg", C, "rule: the cross-pin stop beyond the 10 deg dead band (SYSTEM.md 4.3)"},
+      {"hydrostatic.bypass_closed_deg", C, "rule: the open centre closes before the stop"},
+      {"hydrostatic.bypass_area_mm2", C, "rule: about 1 bar open-centre pressure at 19.3 L/min (docs/plant.md)"},
+      {"hydrostatic.metering_area_max_mm2", C, "rule: inlet/return edges that do not throttle at the rig's flows"},
+      {"hydrostatic.displacement_cc_rev", T, "SYSTEM.md 2: hydrostatic steering valve 120 cc/rev"},
+      {"hydrostatic.hydraulic_diameter_m", C, "rule: an orifice scale for the Cd law (SYSTEM.md 4.1)"},
+      {"hydrostatic.spring_nm_per_deg", C, "rule: no datasheet spring constant (DATASHEETS.md 4); normal steering within 1-3 N m"},
+      {"hydrostatic.spring_preload_nm", C, "rule: as the spring constant (DATASHEETS.md 4)"},
+      {"hydrostatic.column_inertia_kg_m2", C, "rule: a steering wheel and column of a tractor"},
+      {"hydrostatic.column_friction_nm", C, "rule: within the 1-3 N m steering torque (DATASHEETS.md 4, DF-TRAIN slide 9)"},
+      {"hydrostatic.column_damping_nm_s_rad", C, "rule: small viscous damping of the column"},
+      {"ehpv.reaction_delay_s", F, "set so that the twin shows the SYSTEM.md 5 EHPV step first motion (about 0.2 s)"},
+      {"ehpv.neutral_to_full_s", D, "DATASHEETS.md 3: T1 neutral -> max spool 177 ms (PVEDCC-TI p. 8)"},
+      {"ehpv.full_to_neutral_s", D, "DATASHEETS.md 3: T2 max -> neutral 114 ms (PVEDCC-TI p. 8)"},
+      {"ehpv.loop_time_constant_s", C, "rule: the spool loop settles well inside T1 (the TI gives no bandwidth, DATASHEETS.md 3)"},
+      {"ehpv.hysteresis_frac", C, "rule: about the datasheet's 1.45 % of rated (DATASHEETS.md 3, PVEDCC-TI p. 7); the twin uses 1 %"},
+      {"ehpv.overlap_frac", T, "SYSTEM.md 4.2: set-points below about 35 of 250 give no motion"},
+      {"ehpv.meter_out_area_ratio", C, "rule: the meter-out edge is larger, so the return does not throttle (docs/plant.md)"},
+      {"ehpv.compensator_dp_pa", C,
+       "rule: 10 bar, the margin at which the PVG 32 TI draws its flow curves (DATASHEETS.md 2, PVG32-TI pp. 95-96, [S]); "
+       "no stated margin exists (DATASHEETS.md 1)"},
+      {"ehpv.hydraulic_diameter_m", C, "rule: an orifice scale for the Cd law (SYSTEM.md 4.1)"},
+      {"ehpv.leakage_m3_s_pa", C, "rule: of the order of a new gear pump's laminar leak (DATASHEETS.md 5); no PVB figure exists"},
+      {"cylinder.piston_diameter_m", T, "SYSTEM.md 2: piston 60 mm"},
+      {"cylinder.rod_diameter_m", T, "SYSTEM.md 2: rod 35 mm (annulus 18.65 cm2)"},
+      {"cylinder.stroke_m", T, "SYSTEM.md 2: stroke 123 mm"},
+      {"cylinder.dead_volume_m3", F,
+       "set with oil.bulk_modulus_pa so that the twin shows the SYSTEM.md 5 step first motion and HIL stalls "
+       "(docs/plant.md, Calibration)"},
+      {"cylinder.moving_mass_kg", C, "rule: piston, rods, the load cylinder's piston and the coupling"},
+      {"cylinder.static_friction_n", C, "rule: break-away 1.5 x sliding, inside the O-ring note's up to 3 x (DATASHEETS.md 6)"},
+      {"cylinder.coulomb_friction_n", C, "rule: seal sliding friction; no measured coefficients exist (DATASHEETS.md 6)"},
+      {"cylinder.stribeck_velocity_m_s", C, "rule: the Stribeck shape of SYSTEM.md 4.4 over a few mm/s"},
+      {"cylinder.viscous_n_s_m", C, "rule: the viscous rise of SYSTEM.md 4.4"},
+      {"cylinder.internal_leakage_m3_s_pa", C, "rule: a tight piston seal; no datasheet figure (DATASHEETS.md 6)"},
+      {"oil.density_kg_m3", C, "rule: ISO VG 46 mineral oil, typical 870 kg/m3"},
+      {"oil.viscosity_ref_pa_s", C, "rule: VG 46 - 46 cSt at 40 C x 870 kg/m3"},
+      {"oil.temperature_ref_c", C, "rule: the VG grade's 40 C reference (SYSTEM.md 4.1 theta0)"},
+      {"oil.viscosity_temp_coeff_per_k", C, "rule: VG 46 - 46 cSt at 40 C, about 7 cSt at 100 C (SYSTEM.md 4.1 lambda)"},
+      {"oil.bulk_modulus_pa", F,
+       "effective value with rubber hoses and air, set with cylinder.dead_volume_m3 against SYSTEM.md 5 (docs/plant.md, Calibration)"},
+      {"oil.cd_k1", C, "rule: laminar term of the SYSTEM.md 4.1 Cd law"},
+      {"oil.cd_k2", C, "rule: turbulent limit Cd -> 1/sqrt(2) of the SYSTEM.md 4.1 Cd law"},
+      {"oil.dp_laminar_pa", C, "rule (numerics): keeps the orifice conductance finite near dp = 0 (docs/plant.md, Integration)"},
+      {"pump.relief_pressure_pa", T, "SYSTEM.md 2: hydrostatic valve relief 145-150 kgf/cm2 (the lower end)"},
+      {"pump.max_flow_lpm", T, "SYSTEM.md 2: the HIL pump's inverter, max 24.5 L/min"},
+      {"geometry.arm_length_m", C,
+       "rule: SYSTEM.md 2 gives the stroke-to-angle curve only as a plot; +-30 deg at the +-61.5 mm end stops"},
+      {"sensor.span_m", T, "SYSTEM.md 2: 0-300 mm potentiometer on the rig's cylinder"},
+      {"sensor.adc_bits", C, "rule: a 12-bit analogue input"},
+      {"sensor.noise_std_deg", C, "rule: electrical noise of an analogue potentiometer"},
+      {"sensor.sample_period_s", C, "rule: one sample per 10 ms control period"},
+      {"sensor.seed", C, "rule: runs are repeatable; repetition i adds 1000 i"},
+      {"field.enabled", S, "SYSTEM.md 10: the tractor sinusoid and path tests"},
+      {"field.speed_kmh", S, "SYSTEM.md 10: 2 km/h and 5.5 km/h"},
+      {"field.origin_lat_deg", C, "rule: the thesis's field near Seoul (a local frame origin)"},
+      {"field.origin_lon_deg", C, "rule: as the latitude"},
+      {"field.origin_height_m", C, "rule: as the latitude"},
+      {"field.initial_lateral_m", S, "run setting: the tractor starts on the path"},
+      {"field.initial_heading_deg", S, "run setting: the tractor starts along the path"},
+      {"field.rtk_outage_start_s", S, "run setting: no RTK outage in the thesis tests"},
+      {"field.rtk_outage_duration_s", S, "run setting: as above"},
+      {"field.load_variation_frac", C, "rule: ground roughness of sandy loam, about 10 % of the SYSTEM.md 4.4 load"},
+      {"field.load_variation_correlation_s", C, "rule: soil patches of a few tenths of a second at working speed"},
+      {"field.load_seed", C, "rule: runs are repeatable; repetition i adds 1000 i"},
+      {"tractor.wheelbase_m", C, "rule: typical of an 80 hp 4WD utility tractor (the brief gives no TX803 wheelbase; docs/vehicle.md)"},
+      {"tractor.antenna_forward_m", C, "rule: antenna on the cab roof, ahead of the rear axle (docs/vehicle.md)"},
+      {"tractor.antenna_height_m", C, "rule: cab-roof height (docs/vehicle.md)"},
+      {"tractor.disturbances", S, "SYSTEM.md 10: the field tests ran on sandy-loam soil"},
+      {"tractor.lateral_slip_std_m_s", C, "rule: a 2 deg crab angle at 2 km/h on sandy loam (docs/vehicle.md)"},
+      {"tractor.lateral_slip_correlation_s", C, "rule: soil patches a metre or two long (docs/vehicle.md)"},
+      {"tractor.yaw_rate_noise_std_rad_s", C, "rule: roughness small next to a 10 deg steer at 2 km/h (docs/vehicle.md)"},
+      {"tractor.yaw_rate_noise_correlation_s", C, "rule: short bumps (docs/vehicle.md)"},
+      {"tractor.seed", C, "rule: runs are repeatable; repetition i adds 1000 i"},
+      {"gnss.period_s", T, "SYSTEM.md 2: GPS position at 5 Hz"},
+      {"gnss.latency_s", C, "rule: a typical RTK solution and RS-232 delay (docs/vehicle.md)"},
+      {"gnss.rtk_horizontal_std_m", T, "SYSTEM.md 2: positioning precision 1-2 cm"},
+      {"gnss.rtk_vertical_std_m", C, "rule: vertical about 1.5 x horizontal"},
+      {"gnss.float_horizontal_std_m", C, "rule: inside the 0.2-0.5 m of RTK float"},
+      {"gnss.float_vertical_std_m", C, "rule: as the horizontal"},
+      {"gnss.float_correlation_s", C, "rule: float solutions wander over tens of seconds (docs/vehicle.md)"},
+      {"gnss.seed", C, "rule: runs are repeatable; repetition i adds 1000 i"},
+      {"gnss.publish_period_s", C, "rule: the receiver's NMEA 2000 PGNs at 10 Hz (CAN-DATABASE.md)"},
+      {"gnss.dead_reckoning", C, "rule: the GNSS/INS carries the 5 Hz fix forward to each 10 Hz publication"},
+      {"gnss.speed_noise_std_mps", C, "rule: Doppler speed noise of 1 cm/s"},
+      {"ins.period_s", T, "SYSTEM.md 2: IMU at 100 Hz"},
+      {"ins.gyro_bias_deg_h", T, "SYSTEM.md 2: fibre-optic gyro, bias 20 deg/h"},
+      {"ins.angle_random_walk_deg_rt_h", C, "rule: the SPAN-CPT gyro's published figure (docs/vehicle.md)"},
+      {"ins.heading_noise_std_deg", C, "rule: output white noise (docs/vehicle.md)"},
+      {"ins.gnss_aiding_time_constant_s", C, "rule: stands in for the GNSS/INS filter (docs/vehicle.md)"},
+      {"ins.seed", C, "rule: runs are repeatable; repetition i adds 1000 i"},
+      {"path.kind", S, "SYSTEM.md 10: Test 1 (three lines, two turns) and Test 2 (one line)"},
+      {"path.file", S, "run setting: a path file of one's own"},
+      {"path.corner_radius_m", S, "run setting: corners of a path file"},
+      {"path.line_length_m", C, "rule: Test 1's rows (SYSTEM.md 10 gives the shape, not the length; docs/guidance.md)"},
+      {"path.turn_radius_m", C, "rule: Test 1's turns, a tractor's headland U-turn (docs/guidance.md)"},
+      {"path.length_m", C, "rule: Test 2's one line (SYSTEM.md 10 gives no length; docs/guidance.md)"},
+      {"tracker.law", T, "SYSTEM.md 9: the chained-form law"},
+      {"tracker.kp_per_m2", C,
+       "rule: the thesis gives no gains (SYSTEM.md 9); critically damped y'' + Kd y' + Kp y = 0 (docs/guidance.md)"},
+      {"tracker.kd_per_m", C, "rule: as tracker.kp_per_m2, zeta = 1"},
+      {"tracker.lookahead_m", C, "rule: pure pursuit (not a thesis law)"},
+      {"tracker.stanley_gain_per_s", C, "rule: Stanley (not a thesis law)"},
+      {"tracker.stanley_softening_mps", C, "rule: Stanley (not a thesis law)"},
+      {"tracker.max_steer_deg", C, "rule: inside the cylinder's +-30 deg end stops"},
+      {"tracker.output", S, "SYSTEM.md 9: the tracker's output is the target steered wheel angle"},
+      {"tracker.gnss_timeout_s", C, "rule: two and a half missed 5 Hz fixes switch auto-steer off (docs/field.md)"},
+      {"tracker.end_margin_m", S, "run setting: the run ends this close to the path's end"},
+      {"repetitions", S, "SYSTEM.md 10: three repetitions of each field test"},
+  };
+  return sources;
+}
+
+const KeySource* FindKeySource(std::string_view key) {
+  for (const auto& s : KeySources()) {
+    if (s.key == key) return &s;
+  }
+  return nullptr;
+}
+
+std::string_view ToString(SourceKind kind) {
+  switch (kind) {
+    case SourceKind::kThesis: return "thesis";
+    case SourceKind::kDatasheet: return "datasheet";
+    case SourceKind::kFitted: return "fitted";
+    case SourceKind::kChoice: return "choice";
+    case SourceKind::kTest: return "test";
+    case SourceKind::kLabel: return "label";
+  }
+  return "?";
+}
+
+}  // namespace ehsteer::experiments

@@ -1,0 +1,98 @@
+#include "experiments/ledger.h"
+
+#include <algorithm>
+#include <map>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "experiments/key_sources.h"
+#include "experiments/report.h"
+
+namespace ehsteer::experiments {
+
+namespace {
+
+const std::vector<std::string> kKinds = {"thesis", "datasheet", "fitted", "choice", "test"};
+
+std::string Counts(const std::vector<LedgerRow>& rows) {
+  std::map<std::string, int> n;
+  std::vector<std::string> missing;
+  for (const auto& r : rows) {
+    ++n[r.kind];
+    if (r.kind.empty()) missing.push_back(r.key);
+  }
+  std::string out = fmt::format("{} parameters:", rows.size());
+  for (const auto& k : kKinds) out += fmt::format(" {} {},", n[k], k);
+  out.back() = '.';
+  if (!missing.empty()) {
+    out += fmt::format(" NO SOURCE STATED for {} (add them to src/experiments/key_sources.cc):", missing.size());
+    for (const auto& m : missing) out += " " + m;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<LedgerRow> BuildLedger(const std::vector<Scenario>& scenarios) {
+  Scenario defaults = ParseScenario("", "the twin's defaults");
+  std::vector<std::vector<KeyInfo>> per_scenario;
+  for (Scenario s : scenarios) per_scenario.push_back(ListKeys(s));
+  std::vector<LedgerRow> rows;
+  const auto keys = ListKeys(defaults);
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const KeyInfo& k = keys[i];
+    if (k.source_kind == ToString(SourceKind::kLabel)) continue;
+    LedgerRow row{k.key, k.source_kind, k.value, k.source, ""};
+    // value -> scenarios that set it (in the order met)
+    std::vector<std::pair<std::string, std::vector<std::string>>> other;
+    for (std::size_t j = 0; j < scenarios.size(); ++j) {
+      const auto& info = per_scenario[j];
+      if (i >= info.size() || info[i].key != k.key || info[i].value == k.value) continue;
+      auto it = std::find_if(other.begin(), other.end(), [&](const auto& p) { return p.first == info[i].value; });
+      if (it == other.end()) it = other.insert(other.end(), {info[i].value, {}});
+      it->second.push_back(scenarios[j].sim.name);
+    }
+    for (const auto& [value, names] : other) {
+      if (!row.scenarios.empty()) row.scenarios += "; ";
+      row.scenarios += value + ":";
+      for (std::size_t n = 0; n < names.size(); ++n) row.scenarios += (n ? ", " : " ") + names[n];
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+std::string LedgerText(const std::vector<LedgerRow>& rows) {
+  std::string out = "Calibration ledger: every parameter of the twin, its value and where it comes from\n";
+  out += "(thesis: SYSTEM.md section; datasheet: DATASHEETS.md document and page; fitted: set so the twin shows a\n"
+         "thesis figure - tests of that figure are regression guards, not predictions; choice: the project's rule;\n"
+         "test: the test's set-up). " + Counts(rows) + "\n";
+  out += fmt::format("{:<38} {:<9} {:<14} {}\n", "key", "kind", "value", "source");
+  for (const auto& r : rows) {
+    out += fmt::format("{:<38} {:<9} {:<14} {}\n", r.key, r.kind.empty() ? "?" : r.kind, r.value,
+                       r.source.empty() ? "(no source stated)" : r.source);
+    if (!r.scenarios.empty()) out += fmt::format("{:<38} {:<9} {:<14} scenarios set {}\n", "", "", "", r.scenarios);
+  }
+  return out;
+}
+
+std::string LedgerHtml(const std::vector<LedgerRow>& rows) {
+  std::string h = "<section id=\"ledger\">\n<h2>Calibration ledger</h2>\n";
+  h += "<p>Every parameter of the twin, its value and where it comes from: <b>thesis</b> (a statement, with its "
+       "section of SYSTEM.md), <b>datasheet</b> (DATASHEETS.md: document and page), <b>fitted</b> (set so that "
+       "the twin shows a thesis figure: a test of that figure guards the fit and predicts nothing), "
+       "<b>choice</b> (the project's rule), <b>test</b> (the test's set-up). " +
+       HtmlEscape(Counts(rows)) + "</p>\n";
+  h += "<table class=\"ledger\">\n<thead><tr><th>key</th><th>kind</th><th>value</th><th>source</th>"
+       "<th>scenarios that set another value</th></tr></thead>\n<tbody>\n";
+  for (const auto& r : rows) {
+    h += fmt::format("<tr><td><code>{}</code></td><td>{}</td><td class=\"num\">{}</td><td>{}</td><td>{}</td></tr>\n",
+                     HtmlEscape(r.key), HtmlEscape(r.kind.empty() ? "?" : r.kind), HtmlEscape(r.value),
+                     HtmlEscape(r.source.empty() ? "(no source stated)" : r.source), HtmlEscape(r.scenarios));
+  }
+  h += "</tbody>\n</table>\n</section>\n";
+  return h;
+}
+
+}  // namespace ehsteer::experiments
