@@ -198,7 +198,8 @@ GoldenTable ProduceGolden(const std::string& source_dir, const GoldenCase& gc, c
   table.comments = {
       fmt::format("golden trajectory of {}: its first repetition as `ehsteer run` writes it, every {} s",
                   gc.scenario_file, gc.period_s),
-      fmt::format("tau_dt_s = {} ({})", config.value("tau_dt_s", nlohmann::json()).dump(),
+      fmt::format("tau_dt_s = {} ({})",
+                  config["tau_dt_s"].is_number() ? fmt::format("{:.4f}", config["tau_dt_s"].get<double>()) : "-",
                   config.value("tau_dt_source", std::string("-"))),
       fmt::format("regenerate on purpose only, and review the diff: {} (docs/golden.md)", kGoldenRegenerateCommand),
       "tolerances per signal: src/experiments/golden.cc, GoldenTolerances",

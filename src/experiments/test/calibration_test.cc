@@ -1,6 +1,14 @@
-// The calibration the twin must show (issue 2, section 7; SYSTEM.md 5), on the very scenario
-// files `ehsteer reproduce` runs. Tolerances are the issue's where it gives them.
+// The calibration the twin must show (SYSTEM.md 5), on the very scenario files `ehsteer
+// reproduce` runs, through the same pipeline (RunScenario: tau_DT identified, HIL orifice set).
+//
+// Two kinds of test, named by their suite (docs/plant.md, "What was fitted and what is predicted"):
+//   CalibrationFitGuard  - a figure the twin was fitted to: the parameter named in the comment was
+//                          set so that the twin shows it. A pass means the fit still holds; it is
+//                          not evidence that the model is right.
+//   CalibrationPrediction - a figure nothing was fitted to: the model predicts it.
+// Tolerances: the thesis's "about" figures are plot readings; each test states its bound and why.
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -12,31 +20,33 @@
 namespace ehsteer::experiments {
 namespace {
 
-std::string ScenarioPath(const std::string& name) {
-  return std::string(EHSTEER_SOURCE_DIR) + "/scenarios/thesis/" + name + ".toml";
-}
-
 nlohmann::json MetricsOf(const std::string& name) {
-  Scenario s = LoadScenario(ScenarioPath(name));
-  ResolveDeadTime(s);
-  ResolveLoadOrifice(s);
-  return ComputeMetrics(s, sim::RunSimulation(s.sim));
+  Scenario s = LoadScenario(std::string(EHSTEER_SOURCE_DIR) + "/scenarios/thesis/" + name + ".toml");
+  RunOptions ro;
+  ro.out_dir = (std::filesystem::path(testing::TempDir()) / "calibration").string();
+  ro.plots = false;
+  return RunScenario(s, ro).doc["metrics"];
 }
 
-TEST(CalibrationTest, EpsStepMatchesTheTractorMeasurement) {
+// Fitted: eps.latency_s, eps.max_column_rate_deg_s, eps.max_column_accel_deg_s2 and the EPS PID
+// (docs/plant.md, Calibration). Bounds: issue 2's, about a quarter of each figure.
+TEST(CalibrationFitGuard, EpsStepKeepsTheFirstMotionSettlingAndErrorItWasFittedTo) {
   const auto m = MetricsOf("step-eps");
   EXPECT_NEAR(m["first_motion_s"].get<double>(), 0.42, 0.1);
   EXPECT_NEAR(m["settle_s"].get<double>(), 1.5, 0.3);
   EXPECT_NEAR(m["steady_state_error_pct"].get<double>(), 10.0, 4.0);
 }
 
-TEST(CalibrationTest, EhpvStepMatchesTheTractorMeasurement) {
+// Fitted: ehpv.reaction_delay_s (first motion) and controller.kp_per_s (settling).
+TEST(CalibrationFitGuard, EhpvStepKeepsTheFirstMotionAndSettlingItWasFittedTo) {
   const auto m = MetricsOf("step-ehpv");
   EXPECT_NEAR(m["first_motion_s"].get<double>(), 0.2, 0.07);
   EXPECT_NEAR(m["settle_s"].get<double>(), 0.7, 0.15);
 }
 
-TEST(CalibrationTest, HilSineStallShrinksWithTheStaticFrictionImpulse) {
+// Fitted: oil.bulk_modulus_pa with cylinder.dead_volume_m3 (the compliance that stalls the
+// cylinder after each reversal). Bound 0.1 s: the stall is read from the thesis's plots.
+TEST(CalibrationFitGuard, HilSineStallsStayAtTheFiguresTheComplianceWasFittedTo) {
   const auto db = MetricsOf("hil-sine-p-dt-db");
   const auto sf = MetricsOf("hil-sine-p-dt-db-sf");
   const double stall_db = db["mean_stall_after_reversal_s"].get<double>();
@@ -46,29 +56,65 @@ TEST(CalibrationTest, HilSineStallShrinksWithTheStaticFrictionImpulse) {
   EXPECT_LT(stall_sf, stall_db);
 }
 
-TEST(CalibrationTest, HilLoadPeaksNearTheScenariosPeakLoad) {
+// Fitted: load.orifice_area_mm2 is searched until the run's peak load is the scenario's
+// load.peak_load_n (runner.h ResolveLoadOrifice, which stops within 3 %). This reads the search's
+// own target back: it guards that the search converges, and says nothing about the load physics.
+TEST(CalibrationFitGuard, TheOrificeSearchReachesThePeakLoadItIsGiven) {
   for (double peak : {1200.0, 2300.0}) {
     const auto m = MetricsOf("hil-sine-load-" + std::to_string(static_cast<int>(peak)));
-    EXPECT_NEAR(m["peak_load_n"].get<double>(), peak, 0.1 * peak);
+    EXPECT_NEAR(m["peak_load_n"].get<double>(), peak, 0.03 * peak) << "the search's own 3 %";
   }
 }
 
-TEST(CalibrationTest, ValveRateFollowsTheThesisFitAt19LpmAndDropsAt9Lpm) {
+// Fitted: the EHPV's meter-in area table (ehpv.h metering_area_mm2) was derived from the thesis's
+// 19.3 L/min fit (docs/plant.md, Calibration), so the twin's 19.3 L/min curve reproduces it by
+// construction. Bounds: 10 % + 0.5 deg/s on each rate, the scatter of the thesis's own fit about
+// its data (R2 = 0.9903); the twin's largest departure is at set-point 40, just past the overlap,
+// where the table rises linearly into the fit (4.3 deg/s against 5.0). 5 % on the refitted a and b;
+// R2 above the thesis's 0.9903.
+TEST(CalibrationFitGuard, TheValveAt19LpmStaysOnTheThesisFitItsMeteringWasDerivedFrom) {
+  const sim::SimConfig base;
+  const auto v19 = IdentifyValve(base, 19.3);
+  for (const auto& p : v19.points) {
+    ASSERT_TRUE(p.rate_deg_s) << "set-point " << p.setpoint;
+    const double fit = std::log(p.setpoint / 32.569) / 0.0408;
+    EXPECT_NEAR(*p.rate_deg_s, fit, 0.1 * fit + 0.5) << "set-point " << p.setpoint;
+  }
+  EXPECT_NEAR(v19.fit.a, 32.569, 0.05 * 32.569);
+  EXPECT_NEAR(v19.fit.b_per_deg_s, 0.0408, 0.05 * 0.0408);
+  EXPECT_GT(v19.fit.r2, 0.9903);
+}
+
+// Predicted: nothing was fitted at 14.5 L/min. SYSTEM.md 4.2: "the 14.5 and 19.3 curves are
+// close". Bound: 5 % + 0.2 deg/s of the 19.3 L/min rate at every set-point.
+TEST(CalibrationPrediction, TheValveAt14LpmRunsCloseToThe19LpmCurve) {
   const sim::SimConfig base;
   const auto v19 = IdentifyValve(base, 19.3);
   const auto v14 = IdentifyValve(base, 14.5);
-  const auto v9 = IdentifyValve(base, 9.5);
+  ASSERT_EQ(v14.points.size(), v19.points.size());
   for (std::size_t i = 0; i < v19.points.size(); ++i) {
-    const double sp = v19.points[i].setpoint;
-    ASSERT_TRUE(v19.points[i].rate_deg_s) << sp;
-    const double fit = std::log(sp / 32.569) / 0.0408;
-    EXPECT_NEAR(*v19.points[i].rate_deg_s, fit, 0.1 * fit + 0.5) << "set-point " << sp;
-    EXPECT_NEAR(*v14.points[i].rate_deg_s, *v19.points[i].rate_deg_s, 0.05 * fit + 0.2) << sp;
+    ASSERT_TRUE(v14.points[i].rate_deg_s && v19.points[i].rate_deg_s) << v19.points[i].setpoint;
+    EXPECT_NEAR(*v14.points[i].rate_deg_s, *v19.points[i].rate_deg_s, 0.05 * *v19.points[i].rate_deg_s + 0.2)
+        << "set-point " << v19.points[i].setpoint;
   }
-  EXPECT_NEAR(v19.fit.a, 32.569, 0.15 * 32.569);
-  EXPECT_NEAR(v19.fit.b_per_deg_s, 0.0408, 0.15 * 0.0408);
-  EXPECT_GT(v19.fit.r2, 0.97);
+}
+
+// Predicted: SYSTEM.md 4.2 "the 9.5 curve is far lower". Bound: the top rate under 85 % of the
+// 19.3 L/min one (9.5 L/min through the annulus is 9.5 / 19.3 of the flow the top rate needs).
+TEST(CalibrationPrediction, TheValveAt9LpmIsFarBelowThe19LpmCurve) {
+  const sim::SimConfig base;
+  const auto v19 = IdentifyValve(base, 19.3);
+  const auto v9 = IdentifyValve(base, 9.5);
+  ASSERT_TRUE(v9.points.back().rate_deg_s && v19.points.back().rate_deg_s);
   EXPECT_LT(*v9.points.back().rate_deg_s, 0.85 * *v19.points.back().rate_deg_s);
+}
+
+// Predicted: the lag of the proportional controller alone on the HIL sine. Nothing was fitted to
+// it (controller.kp_per_s was set against the step and the stalls). SYSTEM.md 5: "lags the target
+// by about 0.5 s". Bound 0.1 s, the stalls' reading accuracy above.
+TEST(CalibrationPrediction, WithThePAloneTheHilSineLagsTheTargetByAboutHalfASecond) {
+  const auto m = MetricsOf("hil-sine-p");
+  EXPECT_NEAR(m["lag_s"].get<double>(), 0.5, 0.1);
 }
 
 }  // namespace

@@ -95,7 +95,7 @@ TEST(LedgerTest, ReproduceOpensItsTableAndReportWithTheLedgerAndKeepsTheRepetiti
   const fs::path dir = fs::path(testing::TempDir()) / "ledger-reproduce";
   fs::create_directories(dir / "scenarios");
   std::ofstream(dir / "scenarios" / "tiny.toml")
-      << "name = \"tiny\"\ndescription = \"a short sine\"\nduration_s = 0.5\nrepetitions = 2\n"
+      << "name = \"tiny\"\ndescription = \"a short sine\"\nduration_s = 3.0\nrepetitions = 2\n"
          "[controller]\ntau_dt_s = 0.1\n";
   ReproduceOptions opt;
   opt.scenario_dir = (dir / "scenarios").string();

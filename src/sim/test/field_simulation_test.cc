@@ -98,16 +98,47 @@ TEST(FieldSimulationTest, AnInitialOffsetIsRemovedWithinTheDistanceTheGainsSet) 
   }
 }
 
-TEST(FieldSimulationTest, TheFieldLoadFollowsTheSpeedTable) {
+// Prediction, not a read-back: the speed table (SYSTEM.md 4.4) is the input; what is checked is
+// the force the cylinder must develop through its chambers to slide against it, (p_a - p_b) A,
+// while it slides steadily on the tractor sine. The table's figures are cylinder forces measured
+// on the tractor, seals included, so the hydraulic force must match them (plus the viscous b v).
+// Tolerance 5 %: the samples are steady sliding (|v| > 5 mm/s, |dv/dt| < 0.05 m/s2, so m dv/dt is
+// under 1 N), and what remains is the Stribeck term and the compliant chambers' lag.
+TEST(FieldSimulationTest, TheCylinderFeelsTheFieldLoadOfTheSpeedTableWhileItSlides) {
   for (double kmh : {0.5, 2.0, 5.5}) {
     auto c = Field(SteeringSystem::kEhpv, PathKind::kNone, kmh);
     c.field.load_variation_frac = 0.0;
-    c.duration_s = 3.0;
-    const auto r = RunSimulation(c);
-    const double want = vehicle::SteeringLoadFromSpeed(kmh / 3.6);
-    EXPECT_NEAR(r.series.load_n.back(), want, 1e-6) << kmh;
+    can::VirtualBus bus1(ChannelParams(1));
+    can::VirtualBus bus2(ChannelParams(2));
+    HilRig rig(c, bus1, bus2, /*with_ecu=*/true);
+    const TimeNs dt = rig.step_ns();
+    const double area = c.plant.cylinder.AnnulusArea();
+    double sum = 0.0, last_v = 0.0;
+    int n = 0;
+    for (TimeNs t = 0; t < 12 * kNsPerS; t += kNsPerMs) {
+      bus1.AdvanceTo(t);
+      bus2.AdvanceTo(t);
+      rig.ServiceNodes(t);
+      for (TimeNs k = 0; k < kNsPerMs; k += dt) rig.StepPlant(t + k);
+      const auto& o = rig.plant().outputs();
+      const double v = o.velocity_m_s;
+      const double accel = (v - last_v) / 1e-3;
+      last_v = v;
+      if (t < 3 * kNsPerS || std::fabs(v) < 0.005 || std::fabs(accel) > 0.05) continue;
+      const double hydraulic_n = (o.p_a_pa - o.p_b_pa) * area * (v > 0.0 ? 1.0 : -1.0);
+      sum += hydraulic_n - c.plant.cylinder.viscous_n_s_m * std::fabs(v);
+      ++n;
+    }
+    ASSERT_GT(n, 100) << kmh << " km/h: too few steady-sliding samples";
+    const double felt = sum / n;
+    const double table = vehicle::SteeringLoadFromSpeed(kmh / 3.6);
+    EXPECT_NEAR(felt, table, 0.05 * table) << kmh << " km/h, " << n << " samples";
   }
-  // Ground roughness varies it, seeded: mean about the table value, std about 10 %.
+}
+
+// Ground roughness varies the load (seeded): mean about the table value, std about 10 %. This
+// reads the load model's own output: it checks the roughness process, not the physics.
+TEST(FieldSimulationTest, GroundRoughnessVariesTheFieldLoadAboutTheTable) {
   auto c = Field(SteeringSystem::kEhpv, PathKind::kNone, 2.0);
   c.duration_s = 60.0;
   const auto r = RunSimulation(c);
