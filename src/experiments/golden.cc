@@ -133,8 +133,8 @@ const std::vector<GoldenTolerance>& GoldenTolerances() {
       {"column_deg", 0.05, "deg (steering column)",
        "a twentieth of a column degree: the orbitrol's overlap is +-5 deg (SYSTEM.md 4.3)"},
       {"_deg", 0.01, "deg",
-       "a hundredth of a degree: 1/500 of the thesis's 5 deg sine and 1/50 of its 0.5 deg errors; "
-       "every model change that matters moves the steered angle by more"},
+       "a hundredth of a degree: 1/500 of the 5 deg sine, 1/1000 of the 10 deg step (SYSTEM.md 10); "
+       "a model change that matters moves the steered angle by more"},
       {"_bar", 0.05, "bar", "0.05 bar: 1/7000 of the 0-35 MPa pressure sensors' span (SYSTEM.md 2), 1/200 of the PVP's 9-10 bar neutral pressure"},
       {"_n", 1.0, "N", "1 N, a thousandth of the 1 tf force sensor's span (SYSTEM.md 2)"},
       {"_lpm", 0.01, "L/min", "0.01 L/min, 1/1000 of the 9.5-19.3 L/min pump flows of the thesis"},

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -39,6 +40,25 @@ TEST(GoldenTest, TheFullControllerHilSineFollowsItsGoldenTrajectory) {
 }
 
 TEST(GoldenTest, TheEhpvTest2FieldRunFollowsItsGoldenTrajectory) { ExpectMatchesItsGoldenFile("path-test2-ehpv"); }
+
+// The test can fail: 5 % more seal friction in the step scenario is caught, and named.
+TEST(GoldenTest, FivePercentMoreSealFrictionMakesTheStepDifferFromItsGoldenFile) {
+  const std::string source = EHSTEER_SOURCE_DIR;
+  const fs::path dir = fs::path(testing::TempDir()) / "golden-changed";
+  fs::create_directories(dir / "scenarios");
+  {
+    std::ifstream in(fs::path(source) / Case("step-ehpv").scenario_file);
+    std::ofstream out(dir / "scenarios" / "step-ehpv.toml");
+    out << "cylinder.coulomb_friction_n = 420.0\n" << in.rdbuf();  // the default is 400 N
+  }
+  GoldenCase changed = Case("step-ehpv");
+  changed.scenario_file = "scenarios/step-ehpv.toml";
+  const GoldenTable golden = ReadGoldenCsv((fs::path(source) / kGoldenDir / "step-ehpv.csv").string());
+  const GoldenDiff diff = CompareGolden(golden, ProduceGolden(dir.string(), changed, (dir / "work").string()), "step-ehpv");
+  EXPECT_FALSE(diff.same);
+  EXPECT_NE(diff.report.find("first difference: "), std::string::npos) << diff.report;
+  EXPECT_NE(diff.report.find("angle_deg: "), std::string::npos) << diff.report;
+}
 
 TEST(GoldenTest, EveryGoldenFileIsSmallAndEverySignalHasATolerance) {
   for (const auto& c : GoldenCases()) {
