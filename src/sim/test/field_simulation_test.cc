@@ -102,8 +102,9 @@ TEST(FieldSimulationTest, AnInitialOffsetIsRemovedWithinTheDistanceTheGainsSet) 
 // the force the cylinder must develop through its chambers to slide against it, (p_a - p_b) A,
 // while it slides steadily on the tractor sine. The table's figures are cylinder forces measured
 // on the tractor, seals included, so the hydraulic force must match them (plus the viscous b v).
-// Tolerance 5 %: the samples are steady sliding (|v| > 5 mm/s, |dv/dt| < 0.05 m/s2, so m dv/dt is
-// under 1 N), and what remains is the Stribeck term and the compliant chambers' lag.
+// Tolerance 2 %: the samples are steady sliding (|v| > 5 mm/s, |dv/dt| < 0.05 m/s2, so m dv/dt is
+// under 1 N); the twin of today matches to 0.1 N, and 2 % (23-110 N) leaves room for a seal
+// friction that grows with chamber pressure (issue 8, section 1), not for a load that is lost.
 TEST(FieldSimulationTest, TheCylinderFeelsTheFieldLoadOfTheSpeedTableWhileItSlides) {
   for (double kmh : {0.5, 2.0, 5.5}) {
     auto c = Field(SteeringSystem::kEhpv, PathKind::kNone, kmh);
@@ -132,7 +133,7 @@ TEST(FieldSimulationTest, TheCylinderFeelsTheFieldLoadOfTheSpeedTableWhileItSlid
     ASSERT_GT(n, 100) << kmh << " km/h: too few steady-sliding samples";
     const double felt = sum / n;
     const double table = vehicle::SteeringLoadFromSpeed(kmh / 3.6);
-    EXPECT_NEAR(felt, table, 0.05 * table) << kmh << " km/h, " << n << " samples";
+    EXPECT_NEAR(felt, table, 0.02 * table) << kmh << " km/h, " << n << " samples";
   }
 }
 
