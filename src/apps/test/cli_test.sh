@@ -43,5 +43,10 @@ check "reproduce runs every thesis scenario ($rows rows)" "[ $rc -eq 0 ] && [ $r
 check "reproduce compares EPS and EHPV on the field tests" "grep -q '^path-test1: steered-angle RMS EPS' $out/rep.txt"
 check "reproduce writes an HTML report with plots" "grep -q '<img' $out/rep/index.html"
 check "reproduce shows progress on stderr" "grep -q '\[1/' $out/rep.err"
+"$EHSTEER" golden --source-dir /nonexistent > /dev/null 2> "$out/golden.err"; rc=$?
+check "golden names a folder that is not the source tree (exit 2)" \
+  "[ $rc -eq 2 ] && grep -q -- '--source-dir /nonexistent: not the ehsteer source tree' $out/golden.err"
+check "reproduce opens with the calibration ledger" \
+  "head -1 $out/rep.txt | grep -q '^Calibration ledger' && grep -q '^controller.sf_impulse  *thesis  *80 ' $out/rep.txt && ! grep -q 'NO SOURCE STATED' $out/rep.txt && grep -q 'id=\"ledger\"' $out/rep/index.html"
 
 finish
