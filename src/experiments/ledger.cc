@@ -8,6 +8,8 @@
 
 #include "experiments/key_sources.h"
 #include "experiments/report.h"
+#include "sim/hil_simulation.h"
+#include "vehicle/tractor.h"
 
 namespace ehsteer::experiments {
 
@@ -30,6 +32,33 @@ std::string Counts(const std::vector<LedgerRow>& rows) {
     for (const auto& m : missing) out += " " + m;
   }
   return out;
+}
+
+// Parameters that are not scenario keys (set in code only): value read from the code's own
+// defaults, source stated here (the one place for them). docs/scenarios.md lists them too.
+std::vector<LedgerRow> CodeOnlyRows() {
+  const sim::SimConfig c;
+  const auto& area = c.plant.ehpv.metering_area_mm2;
+  std::string table;
+  for (std::size_t i = 0; i < area.size(); ++i) table += fmt::format("{}{}:{}", i ? " " : "", area.x(i), area.y(i));
+  const auto kmh = [](double v) { return fmt::format("{:.0f}", vehicle::SteeringLoadFromSpeed(v / 3.6)); };
+  return {
+      {"(code) ehpv metering_area_mm2", "fitted", table,
+       "derived once from the SYSTEM.md 4.2 fit at 19.3 L/min and 40 C (spool fraction:mm2; docs/plant.md, Calibration)",
+       ""},
+      {"(code) field load vs speed", "thesis",
+       fmt::format("0 km/h {} N, 1 km/h {} N, 3 km/h {} N", kmh(0.0), kmh(1.0), kmh(3.0)),
+       "SYSTEM.md 4.4: 9380 N standing, 1548 N at 1 km/h, 1165 N at 3 km/h (cylinder force)", ""},
+      {"(code) cylinder end_stop_stiffness_n_m", "choice", fmt::format("{}", c.plant.cylinder.end_stop_stiffness_n_m),
+       "rule (numerics): stiff enough that relief pressure (26.5 kN) pushes the piston only 1.3 mm past it", ""},
+      {"(code) cylinder end_stop_damping_n_s_m", "choice", fmt::format("{}", c.plant.cylinder.end_stop_damping_n_s_m),
+       "rule (numerics): damps the stop's bounce", ""},
+      {"(code) controller direction_deadband_deg_s", "choice",
+       fmt::format("{}", c.ecu.controller.direction_deadband_deg_s),
+       "rule: no direction of motion while the target is still (docs/controllers.md)", ""},
+      {"(code) tractor max_steer_rad", "choice", fmt::format("{}", c.field.tractor.max_steer_rad),
+       "rule: a typical front-wheel lock of a tractor this size (docs/vehicle.md)", ""},
+  };
 }
 
 }  // namespace
@@ -60,6 +89,7 @@ std::vector<LedgerRow> BuildLedger(const std::vector<Scenario>& scenarios) {
     }
     rows.push_back(std::move(row));
   }
+  for (auto& r : CodeOnlyRows()) rows.push_back(std::move(r));
   return rows;
 }
 

@@ -23,7 +23,8 @@ struct LedgerRow {
   std::string scenarios;  ///< "10.5: step-eps, step-ehpv; 21.1: ..." where a scenario sets another value
 };
 
-/// One row per key (registry order), labels left out.
+/// One row per key (registry order), labels left out; then the parameters that are set in code
+/// only (keys "(code) ..."), their values read from the code's defaults.
 std::vector<LedgerRow> BuildLedger(const std::vector<Scenario>& scenarios);
 /// The ledger as text for stdout: a count per kind, then one line per key (and one per override).
 std::string LedgerText(const std::vector<LedgerRow>& rows);

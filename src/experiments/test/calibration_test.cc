@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "experiments/identify.h"
@@ -23,9 +25,12 @@ namespace {
 nlohmann::json MetricsOf(const std::string& name) {
   Scenario s = LoadScenario(std::string(EHSTEER_SOURCE_DIR) + "/scenarios/thesis/" + name + ".toml");
   RunOptions ro;
-  ro.out_dir = (std::filesystem::path(testing::TempDir()) / "calibration").string();
+  // A folder of this process: the Release and the sanitizer ctest may run at once.
+  ro.out_dir = (std::filesystem::path(testing::TempDir()) / ("calibration-" + std::to_string(::getpid()))).string();
   ro.plots = false;
-  return RunScenario(s, ro).doc["metrics"];
+  const nlohmann::json metrics = RunScenario(s, ro).doc["metrics"];
+  std::filesystem::remove_all(ro.out_dir);
+  return metrics;
 }
 
 // Fitted: eps.latency_s, eps.max_column_rate_deg_s, eps.max_column_accel_deg_s2 and the EPS PID

@@ -9,12 +9,19 @@
 #include <fstream>
 #include <string>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 namespace ehsteer::experiments {
 namespace {
 
 namespace fs = std::filesystem;
+
+// A scratch folder of this process: the Release and the sanitizer ctest may run at once.
+fs::path Scratch(const std::string& name) {
+  return fs::path(testing::TempDir()) / ("golden-" + name + "-" + std::to_string(::getpid()));
+}
 
 const GoldenCase& Case(const std::string& name) {
   for (const auto& c : GoldenCases()) {
@@ -25,12 +32,13 @@ const GoldenCase& Case(const std::string& name) {
 
 void ExpectMatchesItsGoldenFile(const std::string& name) {
   const std::string source = EHSTEER_SOURCE_DIR;
-  const std::string work = (fs::path(testing::TempDir()) / ("golden-" + name)).string();
+  const std::string work = Scratch(name).string();
   const GoldenTable golden = ReadGoldenCsv((fs::path(source) / kGoldenDir / (name + ".csv")).string());
   const GoldenTable now = ProduceGolden(source, Case(name), work);
   ASSERT_FALSE(golden.rows.empty());
   const GoldenDiff diff = CompareGolden(golden, now, name);
   EXPECT_TRUE(diff.same) << diff.report;
+  fs::remove_all(work);
 }
 
 TEST(GoldenTest, TheEhpvStepFollowsItsGoldenTrajectory) { ExpectMatchesItsGoldenFile("step-ehpv"); }
@@ -44,7 +52,7 @@ TEST(GoldenTest, TheEhpvTest2FieldRunFollowsItsGoldenTrajectory) { ExpectMatches
 // The test can fail: 5 % more seal friction in the step scenario is caught, and named.
 TEST(GoldenTest, FivePercentMoreSealFrictionMakesTheStepDifferFromItsGoldenFile) {
   const std::string source = EHSTEER_SOURCE_DIR;
-  const fs::path dir = fs::path(testing::TempDir()) / "golden-changed";
+  const fs::path dir = Scratch("changed");
   fs::create_directories(dir / "scenarios");
   {
     std::ifstream in(fs::path(source) / Case("step-ehpv").scenario_file);
@@ -58,6 +66,7 @@ TEST(GoldenTest, FivePercentMoreSealFrictionMakesTheStepDifferFromItsGoldenFile)
   EXPECT_FALSE(diff.same);
   EXPECT_NE(diff.report.find("first difference: "), std::string::npos) << diff.report;
   EXPECT_NE(diff.report.find("angle_deg: "), std::string::npos) << diff.report;
+  fs::remove_all(dir);
 }
 
 TEST(GoldenTest, EveryGoldenFileIsSmallAndEverySignalHasATolerance) {

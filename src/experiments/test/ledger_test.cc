@@ -2,11 +2,14 @@
 // (key_sources.cc), and the ledger reads the values from the registry rather than a copy.
 #include "experiments/ledger.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -83,6 +86,11 @@ TEST(LedgerTest, TheLedgerReadsValuesFromTheRegistryAndNamesTheScenariosThatDiff
     }
   }
   EXPECT_TRUE(flow && friction);
+  // Parameters set in code only come last, their values read from the code.
+  const auto load = std::find_if(rows.begin(), rows.end(), [](const LedgerRow& r) { return r.key == "(code) field load vs speed"; });
+  ASSERT_NE(load, rows.end());
+  EXPECT_TRUE(Has(load->value, "0 km/h 9380 N")) << load->value;
+  EXPECT_EQ(load->kind, "thesis");
   const std::string text = LedgerText(rows);
   EXPECT_TRUE(text.starts_with("Calibration ledger")) << text.substr(0, 200);
   EXPECT_FALSE(Has(text, "NO SOURCE STATED")) << text;
@@ -92,7 +100,7 @@ TEST(LedgerTest, TheLedgerReadsValuesFromTheRegistryAndNamesTheScenariosThatDiff
 }
 
 TEST(LedgerTest, ReproduceOpensItsTableAndReportWithTheLedgerAndKeepsTheRepetitionsNote) {
-  const fs::path dir = fs::path(testing::TempDir()) / "ledger-reproduce";
+  const fs::path dir = fs::path(testing::TempDir()) / ("ledger-reproduce-" + std::to_string(::getpid()));
   fs::create_directories(dir / "scenarios");
   std::ofstream(dir / "scenarios" / "tiny.toml")
       << "name = \"tiny\"\ndescription = \"a short sine\"\nduration_s = 3.0\nrepetitions = 2\n"
@@ -112,6 +120,7 @@ TEST(LedgerTest, ReproduceOpensItsTableAndReportWithTheLedgerAndKeepsTheRepetiti
   ASSERT_NE(ledger, std::string::npos);
   EXPECT_LT(ledger, h.find("<h2>Summary</h2>"));
   EXPECT_TRUE(Has(h, "a short sine\ntau_DT = 0.1 (scenario)\n2 repetitions: the table shows their mean")) << h;
+  fs::remove_all(dir);
 }
 
 }  // namespace
