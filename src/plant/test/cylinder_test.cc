@@ -73,9 +73,11 @@ TEST(CylinderTest, EndStopHoldsThePistonInsideTheStroke) {
   in.q_a_m3_s = 2e-4;
   in.q_b_m3_s = -2e-4;
   for (int i = 0; i < 20000; ++i) c.Step(in, 1.0, kDt);
-  // Penetration of the stiff stop: at most relief force / stiffness, plus the approach.
+  // At rest against the stop its spring carries at most the relief force: the penetration is at
+  // most relief force / stiffness (1.3 mm), plus 1 um for the integration. (The bound had been
+  // doubled "for the approach", but after 20000 steps the approach is long over.)
   const double relief_force = kRelief * c.area();
-  EXPECT_LT(c.state().position_m, 0.5 * p.stroke_m + 2.0 * relief_force / p.end_stop_stiffness_n_m);
+  EXPECT_LT(c.state().position_m, 0.5 * p.stroke_m + relief_force / p.end_stop_stiffness_n_m + 1e-6);
   EXPECT_LE(c.state().p_a_pa, kRelief);
 }
 
