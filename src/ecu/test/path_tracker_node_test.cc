@@ -408,7 +408,7 @@ TEST(PathTrackerNodeTest, FinishesBeyondThePathEndAndStaysOff) {
   EXPECT_TRUE(rig.status().finished);
   EXPECT_TRUE(rig.node().status().finished);
   EXPECT_FALSE(rig.status().tracking);
-  EXPECT_NEAR(rig.status().s_m, 100.0, 1e-6);
+  EXPECT_NEAR(rig.status().s_m, 100.0, 1e-9);
   EXPECT_FALSE(rig.last_target().msg.auto_steer_on);
   EXPECT_EQ(rig.last_target().msg.target_angle_deg, 0.0);
   // Latched: back on the path with fresh GNSS, it stays finished.
