@@ -27,6 +27,9 @@ std::string Counts(const std::vector<LedgerRow>& rows) {
   std::string out = fmt::format("{} parameters:", rows.size());
   for (const auto& k : kKinds) out += fmt::format(" {} {},", n[k], k);
   out.back() = '.';
+  int unruled = 0;
+  for (const auto& r : rows) unruled += r.kind == "choice" && r.source.starts_with("rule: none recorded") ? 1 : 0;
+  if (unruled > 0) out += fmt::format(" {} of the choices have no rule recorded (\"rule: none recorded\").", unruled);
   if (!missing.empty()) {
     out += fmt::format(" NO SOURCE STATED for {} (add them to src/experiments/key_sources.cc):", missing.size());
     for (const auto& m : missing) out += " " + m;
