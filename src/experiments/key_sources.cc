@@ -20,7 +20,6 @@ const std::vector<KeySource>& KeySources() {
       {"pump_flow_lpm", S,
        "SYSTEM.md 4.2, 5, 10: 19.3 L/min on the HIL rig; about 10.5 L/min for the tractor step; about 21.1 "
        "(2 km/h) and 12 L/min (5.5 km/h) on the field"},
-      {"oil_temperature_c", C, "rule: the 40 C reference of VG 46, at which the valve fit is taken (the thesis gives none)"},
       {"initial_angle_deg", S, "run setting: tests start at rest, straight ahead"},
       {"sim.plant_step_s", C, "rule: a step whose halving moves the HIL sine RMS by < 2 % (docs/plant.md, Integration)"},
       {"sim.log_period_s", S, "run setting: 100 Hz rows; the thesis logged at 50 Hz (SYSTEM.md 10)"},
@@ -122,6 +121,7 @@ const std::vector<KeySource>& KeySources() {
       {"cylinder.stribeck_velocity_m_s", C, "rule: none recorded when chosen; the Stribeck shape of SYSTEM.md 4.4 over a few mm/s"},
       {"cylinder.viscous_n_s_m", C, "rule: none recorded when chosen; the viscous rise of SYSTEM.md 4.4"},
       {"cylinder.internal_leakage_m3_s_pa", C, "rule: none recorded when chosen; a tight piston seal; no datasheet figure (DATASHEETS.md 6)"},
+      {"oil.temperature_c", C, "rule: the 40 C reference of VG 46, at which the valve fit is taken (the thesis gives none)"},
       {"oil.density_kg_m3", C, "rule: ISO VG 46 mineral oil, typical 870 kg/m3"},
       {"oil.viscosity_ref_pa_s", C, "rule: VG 46 - 46 cSt at 40 C x 870 kg/m3"},
       {"oil.temperature_ref_c", C, "rule: the VG grade's 40 C reference (SYSTEM.md 4.1 theta0)"},
