@@ -42,3 +42,7 @@ add_test(NAME field_process_tests
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test/field_process_test.sh
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(field_process_tests PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
+
+# `ehsteer vt` and `ehsteer live`: the operator's virtual terminal (vt_commands.h, docs/vt.md).
+target_sources(ehsteer PRIVATE vt_commands.cc)
+target_link_libraries(ehsteer PRIVATE ehsteer_vt)

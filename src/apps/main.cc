@@ -10,6 +10,8 @@
 //   ehsteer tracker --config FILE --can1 SPEC [--duration S] [--sched-fifo] [--log FILE]
 //   ehsteer can decode FILE [--limit N]
 //   ehsteer can replay FILE [--speed X | --fast] --to TRANSPORT [--interface NAME]
+//   ehsteer vt --can1 SPEC [--can2 SPEC] [--config FILE] [--listen HOST:PORT]   (vt_commands.h)
+//   ehsteer live SCENARIO [--speed X] [--listen HOST:PORT]                      (vt_commands.h)
 // Exit codes: 0 ok, 1 a run failed, 2 bad input (the message names the file, key and value).
 #include <cmath>
 #include <filesystem>
@@ -22,6 +24,7 @@
 #include "apps/bench_command.h"
 #include "apps/process_commands.h"
 #include "apps/can_commands.h"
+#include "apps/vt_commands.h"
 #include "common/error.h"
 #include "experiments/identify.h"
 #include "experiments/plot.h"
@@ -234,6 +237,7 @@ int main(int argc, char** argv) {
                     "simulated seconds of the path-tracking field run (default 3600; 0 skips it)");
 
   ehsteer::apps::CanCommands can_commands(app);
+  ehsteer::apps::VtCommands vt_commands(app);
 
   try {
     app.parse(argc, argv);
@@ -245,6 +249,7 @@ int main(int argc, char** argv) {
   try {
     if (*run) return CmdRun(file, sets, out, json, can_log, pcap);
     if (can_commands.Selected()) return can_commands.Run(std::cout);
+    if (vt_commands.Selected()) return vt_commands.Run(std::cout);
     if (*rep) {
       ReproduceOptions ro;
       ro.out_dir = rep_out;
