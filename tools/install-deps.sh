@@ -10,7 +10,13 @@ packages=(
   gnuplot-nox                                      # plots
   tshark can-utils                                 # checking CAN traffic with tools nobody here wrote
   python3                                          # CLI test helpers
+  libcpp-httplib-dev                               # the VT's HTTP server (ehsteer vt / live)
+  chromium                                         # the VT's browser test (headless)
 )
+# The browser test's driver (playwright-core) comes from npm: node and npm are needed. A node
+# that is already installed (with its own npm) is kept; otherwise Debian's packages.
+command -v node >/dev/null 2>&1 || packages+=(nodejs)
+command -v npm >/dev/null 2>&1 || packages+=(npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -21,4 +27,12 @@ if ((${#missing[@]})); then
   [ "$(id -u)" -eq 0 ] || SUDO="sudo"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+# playwright-core for the VT browser test, pinned by web/test/package-lock.json; it drives
+# Debian's /usr/bin/chromium and never downloads a browser of its own.
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+if [ ! -f "$here/web/test/node_modules/playwright-core/package.json" ] ||
+   [ "$here/web/test/package-lock.json" -nt "$here/web/test/node_modules/.package-lock.json" ]; then
+  echo "installing web/test/node_modules (npm ci)" >&2
+  (cd "$here/web/test" && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error >/dev/null)
 fi

@@ -191,7 +191,8 @@ function drawChart() {
     g.beginPath(); g.moveTo(left, Y(d)); g.lineTo(w - right, Y(d)); g.stroke();
     g.fillText((d > 0 ? "+" : "") + d + "\u00b0", 2, Y(d) + 5);
   }
-  for (let k = 0; k <= 30; k += 10) g.fillText("\u2212" + (30 - k) + " s", X(t0 + k) - 14, h - 4);
+  for (let k = 0; k < 30; k += 10) g.fillText("\u2212" + (30 - k) + " s", X(t0 + k) - 14, h - 4);
+  g.fillText("now", w - right - 28, h - 4);
   for (const [i, colour] of [[1, "#0047ff"], [2, "#d00000"]]) {
     g.strokeStyle = colour; g.lineWidth = 3; g.beginPath();
     let pen = false;

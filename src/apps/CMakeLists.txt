@@ -46,3 +46,16 @@ set_tests_properties(field_process_tests PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
 # `ehsteer vt` and `ehsteer live`: the operator's virtual terminal (vt_commands.h, docs/vt.md).
 target_sources(ehsteer PRIVATE vt_commands.cc)
 target_link_libraries(ehsteer PRIVATE ehsteer_vt)
+# The VT in a real browser: Debian's Chromium driven by playwright-core (web/test, installed by
+# tools/install-deps.sh), `ehsteer live` and `ehsteer ecu` + `plant` + `vt`. Exit 77 = skipped
+# (printed reason: Chromium cannot start). Screenshots of each tab go to build/vt-screens.
+find_program(EHSTEER_NODE node)
+if(EHSTEER_NODE)
+  add_test(NAME vt_browser_tests
+    COMMAND ${CMAKE_COMMAND} -E env EHSTEER=$<TARGET_FILE:ehsteer> SHOT_DIR=${CMAKE_BINARY_DIR}/vt-screens
+            ${EHSTEER_NODE} ${PROJECT_SOURCE_DIR}/web/test/vt_browser_test.js
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(vt_browser_tests PROPERTIES SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 150)
+else()
+  message(WARNING "node not found: the VT browser test is not registered (tools/install-deps.sh installs it)")
+endif()
