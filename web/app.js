@@ -126,7 +126,7 @@ function render() {
     $("conn").className = "conn-bad";
     $("overlay").classList.remove("hidden");
     $("overlay-title").textContent = connected ? "STALE DATA" : "CONNECTION LOST";
-    $("overlay-text").textContent = "This display is not live. Auto-steer is not controlled from here until it is."
+    $("overlay-text").textContent = "This display is not live: its values are old. With no display connected for 2 s the VT switches auto-steer off."
       + (view ? " Last state: " + view.state.state.toUpperCase() + "." : "");
   } else {
     $("overlay").classList.add("hidden");
