@@ -59,3 +59,7 @@ if(EHSTEER_NODE)
 else()
   message(WARNING "node not found: the VT browser test is not registered (tools/install-deps.sh installs it)")
 endif()
+add_test(NAME vt_cli_tests
+  COMMAND ${CMAKE_COMMAND} -E env EHSTEER=$<TARGET_FILE:ehsteer>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/test/vt_cli_test.sh
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -1,14 +1,14 @@
 #include "apps/vt_commands.h"
 
+#include <fmt/format.h>
+
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
-
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include "apps/can_commands.h"
 #include "can/transport.h"
@@ -67,10 +67,22 @@ VtSetup SetupFrom(const sim::SimConfig& sim) {
   return s;
 }
 
+/// Today's steering ECU, in steer-ready mode, takes any Guidance System Command to its address
+/// as the curvature command: the VT's 3-byte switch (curvature bytes 00 00 = -8032 /km) would
+/// then read as a full-lock command. Refused until the ECU tells the VT's switch by its source.
+void RequireTargetAngleMode(const sim::SimConfig& sim) {
+  if (sim.ecu.command_source == ecu::CommandSource::kGuidance) {
+    ThrowConfigError("ecu.command_source", "\"guidance\"",
+                     "the VT's switch frame (PGN 44288, 00 00 01) would reach the steering ECU as "
+                     "a curvature command; use \"target_angle\" with the VT (docs/vt.md)");
+  }
+}
+
 void PrintStart(std::ostream& out, const vt::VtServer& server) {
   out << fmt::format("VT page: {}\n", server.Url())
-      << fmt::format("access token: {} (required on every start/stop; the page reads it from the URL)\n",
-                     server.token())
+      << fmt::format(
+             "access token: {} (required on every start/stop; the page reads it from the URL)\n",
+             server.token())
       << std::flush;
 }
 
@@ -95,7 +107,12 @@ class StateLog {
 
 std::unique_ptr<can::CanPort> OpenPort(const std::string& field, const std::string& spec) {
   std::string error;
-  auto port = can::OpenTransport(spec, &error);
+  std::unique_ptr<can::CanPort> port;
+  try {
+    port = can::OpenTransport(spec, &error);
+  } catch (const ConfigError& e) {
+    ThrowConfigError(field, spec, e.what());
+  }
   if (!port) throw std::runtime_error(fmt::format("{} = {}: {}", field, spec, error));
   return port;
 }
@@ -103,11 +120,13 @@ std::unique_ptr<can::CanPort> OpenPort(const std::string& field, const std::stri
 }  // namespace
 
 int RunVt(const VtOptions& o, std::ostream& out) {
-  if (o.can1.empty()) ThrowConfigError("--can1", "\"\"", "a transport is required, e.g. udp:127.0.0.1:20031,20001");
+  if (o.can1.empty())
+    ThrowConfigError("--can1", "\"\"", "a transport is required, e.g. udp:127.0.0.1:20031,20001");
   RequireInRange("--duration", o.duration_s, 0.0, 1e7);
   VtSetup setup;
   if (!o.config.empty()) {
     const experiments::Scenario sc = experiments::LoadScenario(o.config);
+    RequireTargetAngleMode(sc.sim);
     setup = SetupFrom(sc.sim);
   }
   vt::VtServer server(ServerParams(o.listen, o.allow_remote));
@@ -117,18 +136,17 @@ int RunVt(const VtOptions& o, std::ostream& out) {
   vt::VtNode node(setup.config, *ch1, ch2.get(), setup.path, setup.frame);
   server.SetPath(node.path());
   server.Start();
-  out << fmt::format("ehsteer vt: can1 {}{}{}, address 0x{:02X}\n", o.can1,
-                     o.can2.empty() ? " (no can2: steered angle from Guidance Machine Status, no set-point)"
-                                    : ", can2 " + o.can2 + " (listen only)",
-                     o.config.empty() ? "" : ", path and origin from " + o.config, setup.config.address);
+  out << fmt::format(
+      "ehsteer vt: can1 {}{}{}, address 0x{:02X}\n", o.can1,
+      o.can2.empty() ? " (no can2: steered angle from Guidance Machine Status, no set-point)"
+                     : ", can2 " + o.can2 + " (listen only)",
+      o.config.empty() ? "" : ", path and origin from " + o.config, setup.config.address);
   PrintStart(out, server);
   InstallSignalHandlers();
-  const nlohmann::json extra = {{"mode", "bus"},
-                                {"can1", o.can1},
-                                {"can2", o.can2},
-                                {"config", o.config},
-                                {"rtk", nullptr},
-                                {"rtk_source", "not on the bus (129025 carries no fix quality)"}};
+  const nlohmann::json extra = {
+      {"mode", "bus"},  {"can1", o.can1},
+      {"can2", o.can2}, {"config", o.config},
+      {"rtk", nullptr}, {"rtk_source", "not on the bus (129025 carries no fix quality)"}};
   ecu::RealTimeLoop loop(kNsPerMs);
   const TimeNs end = o.duration_s > 0 ? loop.start_ns() + FromSeconds(o.duration_s) : 0;
   TimeNs next_publish = loop.start_ns();
@@ -147,8 +165,8 @@ int RunVt(const VtOptions& o, std::ostream& out) {
     }
   }
   server.Stop();
-  out << fmt::format("VT stopped: {} switch frames sent, {} send failures\n", node.view().switch_frames_sent,
-                     node.view().tx_failures);
+  out << fmt::format("VT stopped: {} switch frames sent, {} send failures\n",
+                     node.view().switch_frames_sent, node.view().tx_failures);
   return 0;
 }
 
@@ -158,10 +176,12 @@ int RunLive(const LiveOptions& o, std::ostream& out) {
   experiments::Scenario sc = experiments::LoadScenario(o.scenario);
   experiments::ApplySettings(sc, o.sets);
   if (sc.sim.system == sim::SteeringSystem::kEps) {
-    ThrowConfigError("system", "\"eps\"",
-                     "live needs the steering ECU in the loop: the EPS module follows Target Angle on its "
-                     "own and never hears the VT's switch (use an EHPV scenario)");
+    ThrowConfigError(
+        "system", "\"eps\"",
+        "live needs the steering ECU in the loop: the EPS module follows Target Angle on its "
+        "own and never hears the VT's switch (use an EHPV scenario)");
   }
+  RequireTargetAngleMode(sc.sim);
   experiments::ResolveDeadTime(sc);
   experiments::ResolveLoadOrifice(sc);
   sc.sim.Validate();
@@ -184,9 +204,11 @@ int RunLive(const LiveOptions& o, std::ostream& out) {
   server.SetPath(node.path());
   server.Start();
   const bool path = !setup.path.empty();
-  out << fmt::format("ehsteer live: {} ({}), {} x real time, {}\n", sc.sim.name, o.scenario, o.speed,
+  out << fmt::format("ehsteer live: {} ({}), {} x real time, {}\n", sc.sim.name, o.scenario,
+                     o.speed,
                      path ? fmt::format("path {:.1f} m", setup.path.length_m()) : "no path");
-  out << "auto-steer starts OFF: until the operator presses start the steering ECU blocks the valve and "
+  out << "auto-steer starts OFF: until the operator presses start the steering ECU blocks the "
+         "valve and "
          "the driver holds the wheel still (no column input), so the wheels keep their angle\n";
   PrintStart(out, server);
   InstallSignalHandlers();
@@ -225,10 +247,12 @@ int RunLive(const LiveOptions& o, std::ostream& out) {
       }
       t += kNsPerMs;
       if (twin_running && rig.Finished() && path_end_at < 0) path_end_at = t;
-      if (twin_running && (t >= sim_end || (path_end_at >= 0 && t - path_end_at >= kAfterPathEndNs))) {
+      if (twin_running &&
+          (t >= sim_end || (path_end_at >= 0 && t - path_end_at >= kAfterPathEndNs))) {
         twin_running = false;
         twin_state = path_end_at >= 0 ? "ended: path finished" : "ended: scenario duration reached";
-        out << fmt::format("[{:7.2f} s] twin {} (the VT stays up; Ctrl-C to quit)\n", ToSeconds(t), twin_state)
+        out << fmt::format("[{:7.2f} s] twin {} (the VT stays up; Ctrl-C to quit)\n", ToSeconds(t),
+                           twin_state)
             << std::flush;
       }
     }
@@ -241,15 +265,16 @@ int RunLive(const LiveOptions& o, std::ostream& out) {
     log.Update(node.view(), ToSeconds(t), out);
     if (wall >= next_publish) {
       next_publish += kPublishPeriod;
-      nlohmann::json extra = {{"mode", "live"},
-                              {"scenario", sc.sim.name},
-                              {"file", o.scenario},
-                              {"sim_time_s", ToSeconds(t)},
-                              {"speed", o.speed},
-                              {"achieved_speed", wall_s > 0 ? ToSeconds(t) / wall_s : 0.0},
-                              {"twin", twin_state},
-                              {"rtk", rig.gnss() ? nlohmann::json(rtk) : nlohmann::json(nullptr)},
-                              {"rtk_source", "the twin's GNSS receiver (129025 carries no fix quality)"}};
+      nlohmann::json extra = {
+          {"mode", "live"},
+          {"scenario", sc.sim.name},
+          {"file", o.scenario},
+          {"sim_time_s", ToSeconds(t)},
+          {"speed", o.speed},
+          {"achieved_speed", wall_s > 0 ? ToSeconds(t) / wall_s : 0.0},
+          {"twin", twin_state},
+          {"rtk", rig.gnss() ? nlohmann::json(rtk) : nlohmann::json(nullptr)},
+          {"rtk_source", "the twin's GNSS receiver (129025 carries no fix quality)"}};
       server.Publish(node, extra);
     }
     std::this_thread::sleep_until(wall + std::chrono::milliseconds(1));
@@ -264,22 +289,32 @@ int RunLive(const LiveOptions& o, std::ostream& out) {
 
 VtCommands::VtCommands(CLI::App& app) {
   vt_ = app.add_subcommand("vt", "the operator's virtual terminal: a bus node with a browser page");
-  vt_->add_option("--can1", vt_options_.can1, "channel 1 transport: udp:127.0.0.1:LOCAL,PEER... or socketcan:IFACE")
+  vt_->add_option("--can1", vt_options_.can1,
+                  "channel 1 transport: udp:127.0.0.1:LOCAL,PEER... or socketcan:IFACE")
       ->required();
-  vt_->add_option("--can2", vt_options_.can2, "channel 2 transport, listened to only (wheel angle, set-point)");
-  vt_->add_option("--config", vt_options_.config, "field scenario: path, origin, wheelbase, antenna, ECU address");
+  vt_->add_option("--can2", vt_options_.can2,
+                  "channel 2 transport, listened to only (wheel angle, set-point)");
+  vt_->add_option("--config", vt_options_.config,
+                  "field scenario: path, origin, wheelbase, antenna, ECU address");
   vt_->add_option("--listen", vt_options_.listen, "HTTP address (default 127.0.0.1:8080)");
-  vt_->add_flag("--allow-remote", vt_options_.allow_remote, "allow a non-loopback --listen address");
-  vt_->add_option("--duration", vt_options_.duration_s, "wall seconds to run (default: until SIGINT)");
+  vt_->add_flag("--allow-remote", vt_options_.allow_remote,
+                "allow a non-loopback --listen address");
+  vt_->add_option("--duration", vt_options_.duration_s,
+                  "wall seconds to run (default: until SIGINT)");
 
-  live_ = app.add_subcommand("live", "run a scenario in real time with the VT on its bus (open the printed URL)");
+  live_ = app.add_subcommand(
+      "live", "run a scenario in real time with the VT on its bus (open the printed URL)");
   live_->add_option("scenario", live_options_.scenario, "scenario TOML file")->required();
-  live_->add_option("--set", live_options_.sets, "override a key, e.g. --set field.initial_lateral_m=1");
+  live_->add_option("--set", live_options_.sets,
+                    "override a key, e.g. --set field.initial_lateral_m=1");
   live_->add_option("--speed", live_options_.speed, "times real time (default 1)");
   live_->add_option("--listen", live_options_.listen, "HTTP address (default 127.0.0.1:8080)");
-  live_->add_flag("--allow-remote", live_options_.allow_remote, "allow a non-loopback --listen address");
-  live_->add_option("--can-log", live_options_.can_log, "record every frame of both channels as a candump log");
-  live_->add_option("--duration", live_options_.duration_s, "wall seconds to run (default: until SIGINT)");
+  live_->add_flag("--allow-remote", live_options_.allow_remote,
+                  "allow a non-loopback --listen address");
+  live_->add_option("--can-log", live_options_.can_log,
+                    "record every frame of both channels as a candump log");
+  live_->add_option("--duration", live_options_.duration_s,
+                    "wall seconds to run (default: until SIGINT)");
 }
 
 bool VtCommands::Selected() const { return vt_->parsed() || live_->parsed(); }

@@ -1,8 +1,8 @@
 #include "vt/vt_node.h"
 
-#include <cmath>
-
 #include <fmt/format.h>
+
+#include <cmath>
 
 #include "can/bit_timing.h"
 #include "can/j1939.h"
@@ -34,42 +34,60 @@ void VtNodeConfig::Validate() const {
 
 const char* ToString(EngageState s) {
   switch (s) {
-    case EngageState::kEngaged: return "engaged";
-    case EngageState::kStandby: return "standby";
-    case EngageState::kFault: return "fault";
+    case EngageState::kEngaged:
+      return "engaged";
+    case EngageState::kStandby:
+      return "standby";
+    case EngageState::kFault:
+      return "fault";
   }
   return "?";
 }
 
 const char* DescribeReadiness(can::TwoBitStatus s) {
   switch (s) {
-    case can::TwoBitStatus::kNo: return "not ready";
-    case can::TwoBitStatus::kYes: return "ready";
-    case can::TwoBitStatus::kError: return "error";
-    case can::TwoBitStatus::kNotAvailable: return "not available";
+    case can::TwoBitStatus::kNo:
+      return "not ready";
+    case can::TwoBitStatus::kYes:
+      return "ready";
+    case can::TwoBitStatus::kError:
+      return "error";
+    case can::TwoBitStatus::kNotAvailable:
+      return "not available";
   }
   return "undefined code";
 }
 
 const char* DescribeLimit(can::GuidanceLimitStatus s) {
   switch (s) {
-    case can::GuidanceLimitStatus::kNotLimited: return "not limited";
-    case can::GuidanceLimitStatus::kOperatorLimited: return "operator limited";
-    case can::GuidanceLimitStatus::kLimitedHigh: return "limited at the right stop";
-    case can::GuidanceLimitStatus::kLimitedLow: return "limited at the left stop";
-    case can::GuidanceLimitStatus::kNonRecoverableFault: return "non-recoverable fault";
-    case can::GuidanceLimitStatus::kNotAvailable: return "not available";
+    case can::GuidanceLimitStatus::kNotLimited:
+      return "not limited";
+    case can::GuidanceLimitStatus::kOperatorLimited:
+      return "operator limited";
+    case can::GuidanceLimitStatus::kLimitedHigh:
+      return "limited at the right stop";
+    case can::GuidanceLimitStatus::kLimitedLow:
+      return "limited at the left stop";
+    case can::GuidanceLimitStatus::kNonRecoverableFault:
+      return "non-recoverable fault";
+    case can::GuidanceLimitStatus::kNotAvailable:
+      return "not available";
   }
   return "undefined code";
 }
 
 const char* DescribeExitReason(can::GuidanceExitReason r) {
   switch (r) {
-    case can::GuidanceExitReason::kAllClear: return "all clear";
-    case can::GuidanceExitReason::kRemoteCommandTimeout: return "remote command timed out";
-    case can::GuidanceExitReason::kOutOfRange: return "input out of range";
-    case can::GuidanceExitReason::kFunctionFault: return "function fault";
-    case can::GuidanceExitReason::kNotAvailable: return "not available";
+    case can::GuidanceExitReason::kAllClear:
+      return "all clear";
+    case can::GuidanceExitReason::kRemoteCommandTimeout:
+      return "remote command timed out";
+    case can::GuidanceExitReason::kOutOfRange:
+      return "input out of range";
+    case can::GuidanceExitReason::kFunctionFault:
+      return "function fault";
+    case can::GuidanceExitReason::kNotAvailable:
+      return "not available";
   }
   return "undefined exit code";
 }
@@ -197,7 +215,8 @@ void VtNode::OnChannel1(const can::Frame& f, TimeNs ts) {
       view_.target_deg = {RadToDeg(std::atan(config_.wheelbase_m * kappa)), ts};
       return;
     }
-    default: return;
+    default:
+      return;
   }
 }
 
@@ -216,7 +235,9 @@ void VtNode::OnChannel2(const can::Frame& f, TimeNs ts) {
     return;
   }
   const std::uint32_t pgn = can::PgnOf(f.id);
-  if (pgn < can::kAuxValveCommandPgnBase || pgn > can::kAuxValveCommandPgnBase + can::kMaxValveNumber) return;
+  if (pgn < can::kAuxValveCommandPgnBase ||
+      pgn > can::kAuxValveCommandPgnBase + can::kMaxValveNumber)
+    return;
   if (can::SourceOf(f.id) != config_.ecu_address) return;
   const auto d = can::DecodeAuxValveCommand(f);
   if (!d) {
@@ -283,10 +304,12 @@ void VtNode::Derive(TimeNs now) {
   using State = can::AddressClaimer::State;
   v.claim = claim_.state();
   v.address = claim_.address();
-  const bool ecu_fresh = v.machine_status.Heard() && now - v.machine_status.time_ns <= config_.ecu_silent_ns;
+  const bool ecu_fresh =
+      v.machine_status.Heard() && now - v.machine_status.time_ns <= config_.ecu_silent_ns;
   const auto& st = v.status;
-  const bool ecu_fault = st.guidance_limit_status == can::GuidanceLimitStatus::kNonRecoverableFault ||
-                         st.steering_system_readiness == can::TwoBitStatus::kError;
+  const bool ecu_fault =
+      st.guidance_limit_status == can::GuidanceLimitStatus::kNonRecoverableFault ||
+      st.steering_system_readiness == can::TwoBitStatus::kError;
 
   // Can the operator engage? (start disabled otherwise)
   if (v.claim == State::kCannotClaim) {
@@ -383,7 +406,8 @@ void VtNode::UpdateLoad(TimeNs now) {
   const double s = ToSeconds(span);
   view_.bus_load_ch1_pct = 100.0 * static_cast<double>(bits_ch1_) / (config_.channel1_bit_rate * s);
   if (ch2_ != nullptr) {
-    view_.bus_load_ch2_pct = 100.0 * static_cast<double>(bits_ch2_) / (config_.channel2_bit_rate * s);
+    view_.bus_load_ch2_pct =
+        100.0 * static_cast<double>(bits_ch2_) / (config_.channel2_bit_rate * s);
   }
   window_start_ = now;
   bits_ch1_ = bits_ch2_ = 0;

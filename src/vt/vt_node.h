@@ -45,8 +45,11 @@ struct VtNodeConfig {
   std::uint8_t ecu_address = ecu::kSteeringEcuAddress;
   /// ISO 11783-5 NAME: function 29 (virtual terminal), identity 0x38 and manufacturer 0x7FB are
   /// project values; not self-configurable (the thesis's network uses fixed addresses).
-  can::Name name{.identity_number = 0x38, .manufacturer_code = 0x7FB, .function = 29,
-                 .device_class = 0, .self_configurable_address = false};
+  can::Name name{.identity_number = 0x38,
+                 .manufacturer_code = 0x7FB,
+                 .function = 29,
+                 .device_class = 0,
+                 .self_configurable_address = false};
   TimeNs switch_period_ns = ecu::Schedule(ecu::MessageId::kGuidanceSystemCommand).period_ns;
   /// No Guidance Machine Status for this long: the steering ECU is silent (3 periods).
   TimeNs ecu_silent_ns = 300 * kNsPerMs;
@@ -114,15 +117,15 @@ struct VtView {
   can::GuidanceMachineStatus status;
   // Derived
   EngageState state = EngageState::kStandby;
-  const char* reason = "";            ///< why the state is what it is, in words
+  const char* reason = "";  ///< why the state is what it is, in words
   bool can_engage = false;
-  const char* cannot_engage = "";     ///< why start is disabled ("" when it is not)
-  const char* last_auto_off = "";     ///< why the VT last switched itself off ("" if never)
+  const char* cannot_engage = "";  ///< why start is disabled ("" when it is not)
+  const char* last_auto_off = "";  ///< why the VT last switched itself off ("" if never)
   bool path_known = false;
-  Reading cross_track_m;              ///< signed, positive left of the path
+  Reading cross_track_m;  ///< signed, positive left of the path
   double path_s_m = kNaN;
-  double bus_load_ch1_pct = kNaN;     ///< over the last complete window; NaN before one
-  double bus_load_ch2_pct = kNaN;     ///< NaN when not listening on channel 2
+  double bus_load_ch1_pct = kNaN;  ///< over the last complete window; NaN before one
+  double bus_load_ch2_pct = kNaN;  ///< NaN when not listening on channel 2
   std::uint64_t frames_ch1 = 0;
   std::uint64_t frames_ch2 = 0;
   std::uint64_t malformed_frames = 0;

@@ -1,14 +1,13 @@
 #include "vt/vt_server.h"
 
 #include <arpa/inet.h>
+#include <fmt/format.h>
+#include <httplib.h>
 
 #include <chrono>
 #include <cmath>
 #include <random>
 #include <stdexcept>
-
-#include <fmt/format.h>
-#include <httplib.h>
 
 #include "common/error.h"
 #include "vt/web_assets.h"
@@ -35,10 +34,14 @@ json ReadingJson(const Reading& r, TimeNs now, TimeNs stale_ns, double scale = 1
 
 const char* ClaimName(can::AddressClaimer::State s) {
   switch (s) {
-    case can::AddressClaimer::State::kIdle: return "idle";
-    case can::AddressClaimer::State::kClaiming: return "claiming";
-    case can::AddressClaimer::State::kClaimed: return "claimed";
-    case can::AddressClaimer::State::kCannotClaim: return "cannot claim";
+    case can::AddressClaimer::State::kIdle:
+      return "idle";
+    case can::AddressClaimer::State::kClaiming:
+      return "claiming";
+    case can::AddressClaimer::State::kClaimed:
+      return "claimed";
+    case can::AddressClaimer::State::kCannotClaim:
+      return "cannot claim";
   }
   return "?";
 }
@@ -99,7 +102,8 @@ void VtServerParams::Validate() const {
   if (listen.port < 0 || listen.port > 65535) {
     ThrowConfigError("--listen", fmt::format("{}", listen.port), "port must be 0..65535");
   }
-  if (!token.empty() && (token.size() < 16 || token.find_first_not_of("0123456789abcdef") != std::string::npos)) {
+  if (!token.empty() &&
+      (token.size() < 16 || token.find_first_not_of("0123456789abcdef") != std::string::npos)) {
     ThrowConfigError("token", token, "must be at least 16 lowercase hex digits");
   }
   RequireInRange("event_period_ms", event_period_ms, 10, 100);  // >= 10 Hz
@@ -111,12 +115,9 @@ json ViewJson(const VtView& v, const json& extra) {
   json j;
   j["t_s"] = ToSeconds(now);
   j["source"] = extra;
-  j["vt"] = {{"address", v.address},
-             {"claim", ClaimName(v.claim)},
-             {"switch_on", v.switch_on},
-             {"switch_frames_sent", v.switch_frames_sent},
-             {"tx_failures", v.tx_failures},
-             {"display_connected", v.display_connected}};
+  j["vt"] = {{"address", v.address},         {"claim", ClaimName(v.claim)},
+             {"switch_on", v.switch_on},     {"switch_frames_sent", v.switch_frames_sent},
+             {"tx_failures", v.tx_failures}, {"display_connected", v.display_connected}};
   j["state"] = {{"state", ToString(v.state)},
                 {"reason", v.reason},
                 {"can_engage", v.can_engage},
@@ -124,7 +125,8 @@ json ViewJson(const VtView& v, const json& extra) {
                 {"last_auto_off", v.last_auto_off}};
   const auto& st = v.status;
   j["ecu"] = {{"heard", v.machine_status.Heard()},
-              {"age_s", v.machine_status.Heard() ? json(ToSeconds(now - v.machine_status.time_ns)) : json(nullptr)},
+              {"age_s", v.machine_status.Heard() ? json(ToSeconds(now - v.machine_status.time_ns))
+                                                 : json(nullptr)},
               {"readiness", DescribeReadiness(st.steering_system_readiness)},
               {"limit", DescribeLimit(st.guidance_limit_status)},
               {"limit_code", static_cast<int>(st.guidance_limit_status)},
@@ -160,6 +162,12 @@ VtServer::VtServer(const VtServerParams& params) : params_(params) {
   server_ = std::make_unique<httplib::Server>();
   // One thread per open event stream plus the page's requests.
   server_->new_task_queue = [] { return new httplib::ThreadPool(16); };
+  // SO_REUSEADDR only: cpp-httplib's default also sets SO_REUSEPORT, which would let a second
+  // VT bind the same port and share its connections.
+  server_->set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  });
   server_->set_payload_max_length(kMaxBodyBytes);
   server_->set_read_timeout(5, 0);
   Routes();
@@ -181,8 +189,8 @@ void VtServer::Start() {
     bound = server_->bind_to_port(params_.listen.host, port_);
   }
   if (!bound) {
-    throw std::runtime_error(fmt::format("--listen {}:{}: cannot bind (address in use?)", params_.listen.host,
-                                         params_.listen.port));
+    throw std::runtime_error(fmt::format("--listen {}:{}: cannot bind (address in use?)",
+                                         params_.listen.host, params_.listen.port));
   }
   thread_ = std::thread([this] { server_->listen_after_bind(); });
 }
@@ -244,13 +252,15 @@ void VtServer::Routes() {
                                           (host == fmt::format("localhost:{}", port_) ||
                                            host == fmt::format("127.0.0.1:{}", port_)));
     if (!host_ok) {
-      Error(res, 403, fmt::format("Host {} is not this VT ({})", host.empty() ? "(none)" : host, ours));
+      Error(res, 403,
+            fmt::format("Host {} is not this VT ({})", host.empty() ? "(none)" : host, ours));
       return httplib::Server::HandlerResponse::Handled;
     }
     res.set_header("Cache-Control", "no-store");
     res.set_header("X-Content-Type-Options", "nosniff");
     res.set_header("X-Frame-Options", "DENY");
-    res.set_header("Content-Security-Policy", "default-src 'self'; connect-src 'self'; img-src 'self' data:");
+    res.set_header("Content-Security-Policy",
+                   "default-src 'self'; connect-src 'self'; img-src 'self' data:");
     return httplib::Server::HandlerResponse::Unhandled;
   });
 
@@ -265,8 +275,9 @@ void VtServer::Routes() {
     for (const auto& c : chart_) {
       a.push_back({ToSeconds(c.t_ns - published_ns_), Value(c.target_deg), Value(c.steered_deg)});
     }
-    res.set_content(json{{"columns", {"t_rel_s", "target_deg", "steered_deg"}}, {"samples", a}}.dump(),
-                    "application/json");
+    res.set_content(
+        json{{"columns", {"t_rel_s", "target_deg", "steered_deg"}}, {"samples", a}}.dump(),
+        "application/json");
   });
   s.Get("/api/track", [this](const httplib::Request&, httplib::Response& res) {
     json a = json::array();
@@ -307,7 +318,8 @@ void VtServer::Routes() {
   });
   s.Post("/api/autosteer", [this](const httplib::Request& req, httplib::Response& res) {
     if (!SameToken(req.get_header_value("X-VT-Token"), token_)) {
-      return Error(res, 403, "missing or wrong access token (X-VT-Token): open the URL ehsteer printed");
+      return Error(res, 403,
+                   "missing or wrong access token (X-VT-Token): open the URL ehsteer printed");
     }
     const std::string origin = req.get_header_value("Origin");
     if (!origin.empty() && origin != "http://" + req.get_header_value("Host")) {
@@ -322,8 +334,9 @@ void VtServer::Routes() {
     }
     const json body = json::parse(req.body, nullptr, /*allow_exceptions=*/false);
     if (!body.is_object() || !body.contains("on") || !body["on"].is_boolean() || body.size() != 1) {
-      return Error(res, 400, fmt::format("body must be {{\"on\": true|false}}, got {}",
-                                         req.body.substr(0, 80)));
+      return Error(
+          res, 400,
+          fmt::format("body must be {{\"on\": true|false}}, got {}", req.body.substr(0, 80)));
     }
     auto r = std::make_shared<Request>();
     r->on = body["on"].get<bool>();

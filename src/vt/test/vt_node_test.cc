@@ -290,12 +290,14 @@ TEST_F(VtNodeTest, EngagedOnlyWithTheSwitchOnTheTrackerRequestingAndTheEcuReady)
   requesting = false;
   RunTo(now_ + 50 * kNsPerMs, all);
   EXPECT_EQ(node_->view().state, EngageState::kStandby);
-  EXPECT_NE(std::string(node_->view().reason).find("tracker"), std::string::npos) << node_->view().reason;
+  EXPECT_NE(std::string(node_->view().reason).find("tracker"), std::string::npos)
+      << node_->view().reason;
 }
 
 TEST_F(VtNodeTest, AnEcuFaultIsShownWithItsExitReasonInWords) {
   Make();
-  RunTo(kClaimDoneNs + 200 * kNsPerMs, EcuSends(FaultStatus(can::GuidanceExitReason::kRemoteCommandTimeout)));
+  RunTo(kClaimDoneNs + 200 * kNsPerMs,
+        EcuSends(FaultStatus(can::GuidanceExitReason::kRemoteCommandTimeout)));
   EXPECT_EQ(node_->view().state, EngageState::kFault);
   EXPECT_STREQ(node_->view().reason, "steering ECU fault: remote command timed out");
   EXPECT_FALSE(node_->view().can_engage);
@@ -354,7 +356,8 @@ TEST_F(VtNodeTest, BusLoadPerChannelCountsTheBitsHeardOverOneSecond) {
   Make();
   // 100 frames/s of 8 bytes on channel 2 (250 kbit/s) and the VT's own traffic on channel 1.
   RunTo(3 * kNsPerS, [&](TimeNs t) {
-    if (t % (10 * kNsPerMs) == 0) Send2(can::Encode(can::AuxValveCommandFromSetPoint(0), ecu::kSteeringEcuAddress));
+    if (t % (10 * kNsPerMs) == 0)
+      Send2(can::Encode(can::AuxValveCommandFromSetPoint(0), ecu::kSteeringEcuAddress));
   });
   // An 8-byte extended frame is 131..160 bits: 100/s is 5.2..6.4 % of 250 kbit/s.
   EXPECT_GT(node_->view().bus_load_ch2_pct, 5.2);

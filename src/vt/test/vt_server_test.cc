@@ -51,13 +51,15 @@ class ServerRig {
     return c;
   }
   httplib::Headers Good() const {
-    return {{"X-VT-Token", server_.token()}, {"Origin", fmt::format("http://127.0.0.1:{}", server_.port())}};
+    return {{"X-VT-Token", server_.token()},
+            {"Origin", fmt::format("http://127.0.0.1:{}", server_.port())}};
   }
   bool SwitchOn() const { return switch_on_.load(); }
   int OnFramesSent() const { return on_frames_.load(); }
   /// Waits until the VT can engage (the claim and one status are through).
   void WaitReady() {
-    for (int i = 0; i < 200 && !can_engage_; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    for (int i = 0; i < 200 && !can_engage_; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     ASSERT_TRUE(can_engage_);
   }
   VtServer& server() { return server_; }
@@ -160,7 +162,8 @@ TEST(VtServerTest, EventsArriveAtLeastTenTimesASecond) {
     }
     return std::chrono::steady_clock::now() - start < std::chrono::milliseconds(1500);
   });
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_GE(events / seconds, 10.0) << events << " events in " << seconds << " s";
 }
 
@@ -194,11 +197,21 @@ TEST(VtServerTest, BadRequestsGet4xxAndChangeNothing) {
   };
   const Case cases[] = {
       {"no token", {{"Origin", origin}}, R"({"on": true})", kJson, 403},
-      {"wrong token", {{"X-VT-Token", std::string(32, '0')}, {"Origin", origin}}, R"({"on": true})", kJson, 403},
-      {"other origin", {{"X-VT-Token", rig.server().token()}, {"Origin", "http://evil.example"}}, R"({"on": true})",
-       kJson, 403},
-      {"cross-site fetch", {{"X-VT-Token", rig.server().token()}, {"Sec-Fetch-Site", "cross-site"}},
-       R"({"on": true})", kJson, 403},
+      {"wrong token",
+       {{"X-VT-Token", std::string(32, '0')}, {"Origin", origin}},
+       R"({"on": true})",
+       kJson,
+       403},
+      {"other origin",
+       {{"X-VT-Token", rig.server().token()}, {"Origin", "http://evil.example"}},
+       R"({"on": true})",
+       kJson,
+       403},
+      {"cross-site fetch",
+       {{"X-VT-Token", rig.server().token()}, {"Sec-Fetch-Site", "cross-site"}},
+       R"({"on": true})",
+       kJson,
+       403},
       {"form post", rig.Good(), "on=true", "application/x-www-form-urlencoded", 415},
       {"not json", rig.Good(), "{on: yes", kJson, 400},
       {"wrong type", rig.Good(), R"({"on": "true"})", kJson, 400},
