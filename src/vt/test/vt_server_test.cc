@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <thread>
@@ -155,7 +156,9 @@ TEST(VtServerTest, EventsArriveAtLeastTenTimesASecond) {
   auto c = rig.Client();
   int events = 0;
   const auto start = std::chrono::steady_clock::now();
+  int displays_while_open = 0;
   c.Get("/api/events", [&](const char* data, std::size_t n) {
+    displays_while_open = std::max(displays_while_open, rig.server().displays());
     for (std::string_view s(data, n); s.find("data: ") != std::string_view::npos;) {
       ++events;
       s.remove_prefix(s.find("data: ") + 6);
@@ -164,7 +167,13 @@ TEST(VtServerTest, EventsArriveAtLeastTenTimesASecond) {
   });
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(displays_while_open, 1);
   EXPECT_GE(events / seconds, 10.0) << events << " events in " << seconds << " s";
+  // The stream closed (a closed tab): the server no longer counts it as an operator display.
+  for (int i = 0; i < 50 && rig.server().displays() != 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_EQ(rig.server().displays(), 0);
 }
 
 TEST(VtServerTest, StartWithTokenAndSameOriginSwitchesAutoSteerOnAndStopOff) {
