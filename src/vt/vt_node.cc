@@ -102,6 +102,7 @@ VtNode::VtNode(const VtNodeConfig& config, can::CanPort& channel1, can::CanPort*
       claim_(config.name, config.address, channel1) {
   config_.Validate();
   view_.path_known = !path_.empty() && frame_.has_value();
+  view_.stale_ns = config_.stale_ns;
 }
 
 const ChartSample& VtNode::ChartAt(std::size_t i) const {
@@ -117,10 +118,9 @@ void VtNode::OnPosition(double lat_deg, double lon_deg, TimeNs ts) {
   const vehicle::Enu e = frame_->Forward(lat_deg, lon_deg, frame_->origin().height_m);
   view_.east_m = {e.east_m, ts};
   view_.north_m = {e.north_m, ts};
+  const TrackPoint& last = track_[(track_head_ + kTrackCapacity - 1) % kTrackCapacity];
   if (track_count_ == 0 ||
-      std::hypot(e.east_m - track_[(track_head_ + kTrackCapacity - 1) % kTrackCapacity].east_m,
-                 e.north_m - track_[(track_head_ + kTrackCapacity - 1) % kTrackCapacity].north_m) >=
-          config_.track_spacing_m) {
+      std::hypot(e.east_m - last.east_m, e.north_m - last.north_m) >= config_.track_spacing_m) {
     track_[track_head_] = {e.east_m, e.north_m};
     track_head_ = (track_head_ + 1) % kTrackCapacity;
     if (track_count_ < kTrackCapacity) ++track_count_;
@@ -247,8 +247,7 @@ void VtNode::OnChannel2(const can::Frame& f, TimeNs ts) {
   view_.setpoint = {static_cast<double>(can::SetPointOf(d.value)), ts};
 }
 
-void VtNode::Drain(TimeNs now) {
-  (void)now;
+void VtNode::Drain() {
   can::Frame f;
   TimeNs ts = 0;
   while (ch1_->Receive(f, ts)) OnChannel1(f, ts);
@@ -351,7 +350,7 @@ void VtNode::Derive(TimeNs now) {
     v.reason = "waiting for the steering ECU";
   } else if (!ecu_fresh) {
     v.state = EngageState::kFault;
-    v.reason = "steering ECU silent: no Guidance Machine Status for 0.3 s";
+    v.reason = "steering ECU silent: no Guidance Machine Status";
   } else if (ecu_fault) {
     v.state = EngageState::kFault;
     v.reason = st.exit_reason == can::GuidanceExitReason::kRemoteCommandTimeout
@@ -379,7 +378,7 @@ void VtNode::Derive(TimeNs now) {
                    ? "steering: limited at the right stop"
                : st.guidance_limit_status == can::GuidanceLimitStatus::kLimitedLow
                    ? "steering: limited at the left stop"
-                   : "steering the path";
+                   : "steering to the target angle";
   }
 }
 
@@ -419,7 +418,7 @@ void VtNode::Tick(TimeNs now) {
     claim_.Start(now);
     switch_pending_ = true;  // announce the (off) switch as soon as the address allows
   }
-  Drain(now);
+  Drain();
   claim_.Tick(now);
   UpdateLoad(now);
   view_.now_ns = now;

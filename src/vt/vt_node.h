@@ -95,6 +95,7 @@ struct TrackPoint {
 
 struct VtView {
   TimeNs now_ns = 0;
+  TimeNs stale_ns = 0;  ///< a Reading older than this is shown as stale (VtNodeConfig)
   // The node itself
   can::AddressClaimer::State claim = can::AddressClaimer::State::kIdle;
   std::uint8_t address = can::kNullAddress;
@@ -158,7 +159,7 @@ class VtNode {
   const TrackPoint& TrackAt(std::size_t i) const;
 
  private:
-  void Drain(TimeNs now);
+  void Drain();
   void OnChannel1(const can::Frame& f, TimeNs ts);
   void OnChannel2(const can::Frame& f, TimeNs ts);
   void OnPosition(double lat_deg, double lon_deg, TimeNs ts);

@@ -111,7 +111,7 @@ void VtServerParams::Validate() const {
 
 json ViewJson(const VtView& v, const json& extra) {
   const TimeNs now = v.now_ns;
-  const TimeNs stale = 500 * kNsPerMs;
+  const TimeNs stale = v.stale_ns;
   json j;
   j["t_s"] = ToSeconds(now);
   j["source"] = extra;

@@ -380,6 +380,21 @@ TEST_F(VtNodeTest, LosingItsAddressToALowerNameIsAFaultAndNothingIsSwitched) {
   EXPECT_TRUE(Switches().empty());
 }
 
+TEST_F(VtNodeTest, ATrackersGuidanceCommandIsShownAsItsSteerAngle) {
+  Make();
+  const double angle_deg = -8.0;  // right
+  const double kappa_per_km = 1e3 * std::tan(DegToRad(angle_deg)) / VtNodeConfig{}.wheelbase_m;
+  RunTo(kClaimDoneNs, [&](TimeNs t) {
+    if (t % (100 * kNsPerMs) != 0) return;
+    Send1(can::Encode(
+        can::GuidanceSystemCommand{kappa_per_km, can::CurvatureCommandStatus::kIntendedForSteering},
+        ecu::kPathTrackerAddress, ecu::kSteeringEcuAddress));
+  });
+  EXPECT_TRUE(node_->view().target_requested);
+  // 0.25 /km curvature steps at L = 2.2 m: 0.03 deg.
+  EXPECT_NEAR(node_->view().target_deg.value, angle_deg, 0.04);
+}
+
 TEST(VtNodeConfigTest, BadValuesAreRejectedNamingTheField) {
   VtNodeConfig c;
   c.switch_period_ns = 5 * kNsPerS;
