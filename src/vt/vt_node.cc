@@ -25,8 +25,8 @@ void VtNodeConfig::Validate() const {
   RequireInRange("vt.display_timeout_s", ToSeconds(display_timeout_ns), 0.1, 60.0);
   RequireInRange("vt.wheelbase_m", wheelbase_m, 0.5, 10.0);
   RequireInRange("vt.antenna_forward_m", antenna_forward_m, -10.0, 10.0);
-  RequireInRange("vt.channel1_bit_rate", channel1_bit_rate, 10'000, 1'000'000);
-  RequireInRange("vt.channel2_bit_rate", channel2_bit_rate, 10'000, 1'000'000);
+  RequireInRange("vt.channel1_bit_rate_bps", channel1_bit_rate_bps, 10'000, 1'000'000);
+  RequireInRange("vt.channel2_bit_rate_bps", channel2_bit_rate_bps, 10'000, 1'000'000);
   RequireInRange("vt.load_window_s", ToSeconds(load_window_ns), 0.1, 10.0);
   RequireInRange("vt.chart_period_s", ToSeconds(chart_period_ns), 0.01, 1.0);
   RequireInRange("vt.track_spacing_m", track_spacing_m, 0.01, 100.0);
@@ -403,10 +403,11 @@ void VtNode::UpdateLoad(TimeNs now) {
   const TimeNs span = now - window_start_;
   if (span < config_.load_window_ns) return;
   const double s = ToSeconds(span);
-  view_.bus_load_ch1_pct = 100.0 * static_cast<double>(bits_ch1_) / (config_.channel1_bit_rate * s);
+  view_.bus_load_ch1_pct =
+      100.0 * static_cast<double>(bits_ch1_) / (config_.channel1_bit_rate_bps * s);
   if (ch2_ != nullptr) {
     view_.bus_load_ch2_pct =
-        100.0 * static_cast<double>(bits_ch2_) / (config_.channel2_bit_rate * s);
+        100.0 * static_cast<double>(bits_ch2_) / (config_.channel2_bit_rate_bps * s);
   }
   window_start_ = now;
   bits_ch1_ = bits_ch2_ = 0;

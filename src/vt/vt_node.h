@@ -59,8 +59,8 @@ struct VtNodeConfig {
   TimeNs display_timeout_ns = 2 * kNsPerS;
   double wheelbase_m = 2.2;        ///< curvature <-> steered angle (the steering ECU's value)
   double antenna_forward_m = 1.0;  ///< GNSS antenna ahead of the rear-axle centre
-  int channel1_bit_rate = ecu::kChannel1BitRate;
-  int channel2_bit_rate = ecu::kChannel2BitRate;
+  int channel1_bit_rate_bps = ecu::kChannel1BitRate;
+  int channel2_bit_rate_bps = ecu::kChannel2BitRate;
   TimeNs load_window_ns = 1 * kNsPerS;
   TimeNs chart_period_ns = 100 * kNsPerMs;
   double track_spacing_m = 0.25;

@@ -15,6 +15,8 @@
 // 503 the bus loop did not answer within 1 s.
 // Threads: HTTP runs on its own threads; the bus loop calls Publish and ServiceRequests, the
 // only two places where the two meet (under one mutex). The VT node is never touched by HTTP.
+// Publish formats JSON (allocates): the VT's loop is an operator display, not the steering
+// loop, and publishes at 20 Hz; the node's own Tick allocates nothing.
 #pragma once
 
 #include <atomic>
