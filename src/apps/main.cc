@@ -11,6 +11,8 @@
 //   ehsteer tracker --config FILE --can1 SPEC [--duration S] [--sched-fifo] [--log FILE]
 //   ehsteer can decode FILE [--limit N]
 //   ehsteer can replay FILE [--speed X | --fast] --to TRANSPORT [--interface NAME]
+//   ehsteer vt --can1 SPEC [--can2 SPEC] [--config FILE] [--listen HOST:PORT]   (vt_commands.h)
+//   ehsteer live SCENARIO [--speed X] [--listen HOST:PORT]                      (vt_commands.h)
 // Exit codes: 0 ok, 1 a run failed, 2 bad input (the message names the file, key and value).
 #include <cmath>
 #include <filesystem>
@@ -23,6 +25,7 @@
 #include "apps/bench_command.h"
 #include "apps/process_commands.h"
 #include "apps/can_commands.h"
+#include "apps/vt_commands.h"
 #include "common/error.h"
 #include "experiments/golden.h"
 #include "experiments/identify.h"
@@ -245,6 +248,7 @@ int main(int argc, char** argv) {
   golden->add_option("--source-dir", golden_source, "the source tree (default: the working directory)");
 
   ehsteer::apps::CanCommands can_commands(app);
+  ehsteer::apps::VtCommands vt_commands(app);
 
   try {
     app.parse(argc, argv);
@@ -256,6 +260,7 @@ int main(int argc, char** argv) {
   try {
     if (*run) return CmdRun(file, sets, out, json, can_log, pcap);
     if (can_commands.Selected()) return can_commands.Run(std::cout);
+    if (vt_commands.Selected()) return vt_commands.Run(std::cout);
     if (*rep) {
       ReproduceOptions ro;
       ro.out_dir = rep_out;
