@@ -11,7 +11,7 @@
 // start, with the reason printed.
 "use strict";
 
-const { spawn } = require("child_process");
+const { spawn, execFileSync } = require("child_process");
 const fs = require("fs");
 const os = require("os");
 const path = require("path");
@@ -200,7 +200,9 @@ async function partLive(ctx, work, port) {
 async function partProcesses(ctx, work, port, udp) {
   const S = "scenarios/thesis/path-test2-ehpv.toml";
   const [e1, e2, p1, p2, v1, v2] = [0, 1, 2, 3, 4, 5].map((i) => udp + i);
-  const ecu = start(["ecu", "--config", S, "--duration", "40",
+  // The ECU process takes tau_DT from its config: the value `identify deadtime` finds on the twin.
+  const tau = JSON.parse(execFileSync(EHSTEER, ["identify", "deadtime", "--scenario", S, "--json"])).dead_time_s;
+  const ecu = start(["ecu", "--config", S, "--set", `controller.tau_dt_s=${tau}`, "--duration", "40",
                      "--can1", `udp:127.0.0.1:${e1},${p1},${v1}`, "--can2", `udp:127.0.0.1:${e2},${p2},${v2}`], "ecu");
   const plant = start(["plant", "--config", S, "--duration", "40", "--out", work,
                        "--can1", `udp:127.0.0.1:${p1},${e1},${v1}`, "--can2", `udp:127.0.0.1:${p2},${e2},${v2}`], "plant");
