@@ -2,7 +2,7 @@
 //   ehsteer run FILE [--set key=value]... [--out DIR] [--json] [--can-log FILE] [--pcap FILE]
 //   ehsteer reproduce [--out DIR] [--scenarios DIR]
 //   ehsteer compare A.toml B.toml... [--set key=value]... [--out DIR]
-//   ehsteer identify valve --flow-lpm F [--out DIR] [--scenario FILE]
+//   ehsteer identify valve --flow-lpm F [--load-n N] [--out DIR] [--scenario FILE]
 //   ehsteer identify deadtime [--scenario FILE] [--set key=value]...
 //   ehsteer keys [FILE]
 //   ehsteer bench [--json] [--seconds S] [--field-seconds S]
@@ -98,12 +98,15 @@ int CmdRun(const std::string& file, const std::vector<std::string>& sets, const 
   return 0;
 }
 
-int CmdIdentifyValve(double flow, const std::string& file, const std::vector<std::string>& sets,
-                     const std::string& out, bool json) {
+int CmdIdentifyValve(double flow, double load_n, const std::string& file,
+                     const std::vector<std::string>& sets, const std::string& out, bool json) {
   Scenario s = LoadWithSettings(file, sets);
-  const auto id = IdentifyValve(s.sim, flow);
+  const auto id = IdentifyValve(s.sim, flow, load_n);
   std::filesystem::create_directories(out);
-  const std::string base = (std::filesystem::path(out) / fmt::format("valve-{:.1f}lpm", flow)).string();
+  const std::string base =
+      (std::filesystem::path(out) / (load_n > 0.0 ? fmt::format("valve-{:.1f}lpm-{:.0f}n", flow, load_n)
+                                                  : fmt::format("valve-{:.1f}lpm", flow)))
+          .string();
   {
     std::ofstream csv(base + ".csv");
     csv << "setpoint,rate_deg_s,fit_setpoint\n";
@@ -121,7 +124,7 @@ int CmdIdentifyValve(double flow, const std::string& file, const std::vector<std
     spec.csv_path = base + ".csv";
     spec.time_column = 2;
     spec.xlabel = "steady steering rate (deg/s)";
-    spec.title = fmt::format("Inverse valve transform at {:.1f} L/min (twin)", flow);
+    spec.title = fmt::format("Inverse valve transform at {:.1f} L/min, load {:.0f} N (twin)", flow, load_n);
     spec.output_path = base + ".svg";
     spec.panels.push_back({"", "set-point (of 250)",
                            {{"measured on the twin", 1, "x1y1", "points pointtype 7"},
@@ -131,13 +134,14 @@ int CmdIdentifyValve(double flow, const std::string& file, const std::vector<std
   } catch (const std::exception& e) {
     plot_error = e.what();
   }
-  nlohmann::json j = {{"flow_lpm", flow}, {"a", id.fit.a}, {"b_per_deg_s", id.fit.b_per_deg_s},
+  nlohmann::json j = {{"flow_lpm", flow}, {"load_n", load_n}, {"a", id.fit.a}, {"b_per_deg_s", id.fit.b_per_deg_s},
                       {"r2", id.fit.r2}, {"points_used", id.fit.points_used},
                       {"csv", base + ".csv"}, {"plot", plot_error.empty() ? base + ".svg" : ""}};
   if (json) {
     std::cout << j.dump(2) << std::endl;
   } else {
-    std::cout << fmt::format("valve identification at {:.1f} L/min ({} set-points)\n", flow, id.points.size());
+    std::cout << fmt::format("valve identification at {:.1f} L/min, load {:.0f} N ({} set-points)\n", flow,
+                             load_n, id.points.size());
     for (const auto& p : id.points) {
       std::cout << fmt::format("  set-point {:5.0f}  rate {}\n", p.setpoint,
                                p.rate_deg_s ? fmt::format("{:6.2f} deg/s", *p.rate_deg_s) : "no motion");
@@ -176,9 +180,10 @@ int main(int argc, char** argv) {
 
   auto* ident = app.add_subcommand("identify", "identify the valve transform or the dead time");
   ident->require_subcommand(1);
-  double flow = 19.3;
+  double flow = 19.3, load_n = 0.0;
   auto* iv = ident->add_subcommand("valve", "open-loop set-point steps -> setpoint = a exp(b rate)");
   iv->add_option("--flow-lpm", flow, "pump flow (L/min)")->required();
+  iv->add_option("--load-n", load_n, "constant force opposing the cylinder's motion (N, default 0)");
   iv->add_option("--scenario", file, "take the twin's parameters from this scenario");
   iv->add_option("--set", sets, "override a key");
   iv->add_option("--out", out, "output folder (default: out)");
@@ -251,7 +256,7 @@ int main(int argc, char** argv) {
       ro.scenario_dir = rep_dir;
       return Reproduce(ro, std::cout) == 0 ? 0 : 1;
     }
-    if (*iv) return CmdIdentifyValve(flow, file, sets, out, json);
+    if (*iv) return CmdIdentifyValve(flow, load_n, file, sets, out, json);
     if (*compare) {
       std::vector<Scenario> scs;
       for (const auto& f : compare_files) scs.push_back(LoadWithSettings(f, sets));

@@ -52,22 +52,31 @@ SteeringControllerOutputs SteeringController::Step(const SteeringControllerInput
     primed_ = true;
     last_target_ = in.target_deg;
     measured_f_ = in.measured_deg;
+    target_f_ = in.target_deg;
   }
-  // Target rate: backward difference through a first-order filter (the target arrives
-  // quantised to 0.01 deg, so a raw difference is noisy).
-  const double raw_rate =
-      std::isfinite(in.target_rate_deg_s) ? in.target_rate_deg_s : (in.target_deg - last_target_) / dt_s;
-  last_target_ = in.target_deg;
-  const double alpha_r = dt_s / (dt_s + p.target_rate_filter_s);
-  target_rate_ += alpha_r * (raw_rate - target_rate_);
-
-  if (p.low_pass_enabled) {
-    const double tc = 1.0 / (2.0 * kPi * p.low_pass_cutoff_hz);
-    measured_f_ += dt_s / (dt_s + tc) * (in.measured_deg - measured_f_);
+  const double alpha_lp = dt_s / (dt_s + 1.0 / (2.0 * kPi * p.low_pass_cutoff_hz));
+  const bool prefilter = p.low_pass == LowPass::kTarget;
+  if (prefilter) {
+    target_f_ += alpha_lp * (in.target_deg - target_f_);
+  } else {
+    target_f_ = in.target_deg;
+  }
+  if (p.low_pass == LowPass::kMeasured) {
+    measured_f_ += alpha_lp * (in.measured_deg - measured_f_);
   } else {
     measured_f_ = in.measured_deg;
   }
-  const double e = in.target_deg - measured_f_;
+  // Target rate: backward difference through a first-order filter (the target arrives
+  // quantised to 0.01 deg, so a raw difference is noisy). A prefiltered target is
+  // differentiated after the prefilter: the caller's rate is that of the raw target.
+  const double raw_rate = std::isfinite(in.target_rate_deg_s) && !prefilter
+                              ? in.target_rate_deg_s
+                              : (target_f_ - last_target_) / dt_s;
+  last_target_ = target_f_;
+  const double alpha_r = dt_s / (dt_s + p.target_rate_filter_s);
+  target_rate_ += alpha_r * (raw_rate - target_rate_);
+
+  const double e = target_f_ - measured_f_;
   const double x = k_sp_ * p.kp_per_s * e;
   if (p.dead_band_enabled) {
     out.sp_proportional =

@@ -4,7 +4,9 @@
 // Inputs : target steered angle [deg], measured steered angle [deg], engaged flag.
 // Output : signed set-point in [-250, 250] (+ = extend = steer left) and its terms.
 // Equations (k_sp = 250 / 50 set-point units per deg/s: +-250 means +-50 deg/s):
-//   e        = target - measured_f       (measured_f: optional first-order low-pass, f_c)
+//   e        = target_f - measured_f     optional first-order low-pass (cut-off f_c) on the
+//              target (a prefilter: target_f, also differentiated for sp_dt) or on the
+//              measured angle (measured_f); off by default (SYSTEM.md 6)
 //   x        = k_sp * Kp * e                                   proportional rate demand
 //   sp_db    = sign(x) * a * exp((b / k_sp) * |x|)   with dead-band compensation (inverse valve
 //              transform, a = 32.569, b = 0.0408 per deg/s), else sp_db = x
@@ -20,6 +22,9 @@
 
 namespace ehsteer::control {
 
+/// Where the optional 0.83 Hz low-pass acts (SYSTEM.md 6: the thesis names no signal).
+enum class LowPass { kOff, kTarget, kMeasured };
+
 struct SteeringControllerParams {
   double kp_per_s = 3.0;                  ///< rate demand per degree of error [(deg/s)/deg]
   double max_rate_deg_s = 50.0;           ///< the rate that +-250 stands for
@@ -33,7 +38,7 @@ struct SteeringControllerParams {
   double sf_threshold_deg = 0.2;
   double sf_impulse = 80.0;               ///< set-point units
   double sf_duration_s = 0.06;
-  bool low_pass_enabled = false;
+  LowPass low_pass = LowPass::kOff;
   double low_pass_cutoff_hz = 0.83;
   double target_rate_filter_s = 0.03;     ///< time constant of the target differentiator
   double direction_deadband_deg_s = 0.05; ///< target rates below this have no direction
@@ -77,6 +82,7 @@ class SteeringController {
   double last_target_ = 0.0;
   double target_rate_ = 0.0;
   double measured_f_ = 0.0;
+  double target_f_ = 0.0;
   int direction_ = 0;
   bool sf_armed_ = false;
   double sf_remaining_s_ = 0.0;

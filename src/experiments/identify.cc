@@ -15,14 +15,16 @@ constexpr double kWindowHighDeg = 5.0;
 constexpr double kMaxRunS = 30.0;
 }  // namespace
 
-ValveIdentification IdentifyValve(const sim::SimConfig& base, double flow_lpm,
+ValveIdentification IdentifyValve(const sim::SimConfig& base, double flow_lpm, double load_n,
                                   std::vector<double> setpoints) {
   RequireInRange("--flow-lpm", flow_lpm, 0.5, base.plant.pump.max_flow_lpm);
+  RequireInRange("--load-n", load_n, 0.0, 20000.0);
   if (setpoints.empty()) {
     for (int sp = 40; sp <= 250; sp += 10) setpoints.push_back(sp);
   }
   ValveIdentification id;
   id.flow_lpm = flow_lpm;
+  id.load_n = load_n;
   const double dt = base.plant_step_s;
   const TimeNs dt_ns = FromSeconds(dt);
   for (const double sp : setpoints) {
@@ -36,8 +38,8 @@ ValveIdentification IdentifyValve(const sim::SimConfig& base, double flow_lpm,
     in.ehpv_block = false;
     in.ehpv_command = sp / 250.0;
     // The HIL rig with its load cylinder fitted and the load orifice wide open.
-    in.extra_static_n = base.plant.hil_load.seal_static_friction_n;
-    in.extra_coulomb_n = base.plant.hil_load.seal_coulomb_friction_n;
+    in.extra_static_n = base.plant.hil_load.seal_static_friction_n + load_n;
+    in.extra_coulomb_n = base.plant.hil_load.seal_coulomb_friction_n + load_n;
     std::optional<double> t_low;
     ValvePoint point{sp, std::nullopt};
     for (TimeNs now = 0; now < FromSeconds(kMaxRunS); now += dt_ns) {

@@ -4,6 +4,9 @@
 // steady steering rate is the mean rate while the wheel crosses -5..+5 deg. The inverse valve
 // transform  setpoint = a * exp(b * rate)  is fitted by linear least squares on
 // ln(setpoint) = ln(a) + b * rate; R2 is that regression's coefficient of determination.
+// The pump flow sets the ideal gear-pump flow V n; an optional load is a constant force opposing
+// the motion at the cylinder (on top of the rig's load-cylinder seals), so a curve measured
+// under load differs from the unloaded one only through the model's physics (docs/plant.md).
 // Dead time: closed loop with the plain proportional controller, a 5 deg target step; the dead
 // time is the time from the step until the measured angle first moves 0.1 deg.
 #pragma once
@@ -30,12 +33,13 @@ struct ValveFit {
 
 struct ValveIdentification {
   double flow_lpm = 0.0;
+  double load_n = 0.0;
   std::vector<ValvePoint> points;
   ValveFit fit;
 };
 
-/// Set-points 40, 50, ... 250 unless given.
-ValveIdentification IdentifyValve(const sim::SimConfig& base, double flow_lpm,
+/// Set-points 40, 50, ... 250 unless given; `load_n` >= 0 opposes the motion.
+ValveIdentification IdentifyValve(const sim::SimConfig& base, double flow_lpm, double load_n = 0.0,
                                   std::vector<double> setpoints = {});
 /// Least squares fit of sp = a exp(b rate) over points with a rate > min_rate.
 ValveFit FitValveTransform(const std::vector<ValvePoint>& points, double min_rate_deg_s = 0.5);

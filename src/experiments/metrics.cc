@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "common/error.h"
 
@@ -376,6 +377,18 @@ double PeakAbs(std::span<const double> values) {
   double peak = 0.0;
   for (const double v : values) peak = std::max(peak, std::abs(v));
   return peak;
+}
+
+double PercentileAbs(std::span<const double> values, double p) {
+  RequireFiniteSeries("values", values);
+  if (!(p > 0.0 && p <= 100.0)) RequireInRange("p", p, 1e-9, 100.0);
+  if (values.empty()) return 0.0;
+  std::vector<double> a(values.size());
+  for (std::size_t i = 0; i < a.size(); ++i) a[i] = std::abs(values[i]);
+  const auto rank = static_cast<std::size_t>(std::ceil(p / 100.0 * static_cast<double>(a.size())));
+  const std::size_t k = std::max<std::size_t>(rank, 1) - 1;
+  std::nth_element(a.begin(), a.begin() + static_cast<long>(k), a.end());
+  return a[k];
 }
 
 }  // namespace ehsteer::experiments

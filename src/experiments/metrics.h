@@ -24,6 +24,8 @@
 //                       moment the measured signal has come move_threshold_deg back (the new way)
 //                       from the furthest point it reached in the old direction.
 //   PeakAbs           = max_i |values_i|.
+//   PercentileAbs     = the nearest-rank p-th percentile of |values_i|: sorted ascending, the
+//                       value at rank ceil(p/100 * n) (1-based).
 #pragma once
 
 #include <cstddef>
@@ -98,5 +100,7 @@ std::optional<double> MaxStallAfterReversalS(std::span<const double> t,
 
 /// Largest absolute value; 0 for an empty series.
 double PeakAbs(std::span<const double> values);
+/// Nearest-rank percentile (p in (0, 100]) of the absolute values; 0 for an empty series.
+double PercentileAbs(std::span<const double> values, double p);
 
 }  // namespace ehsteer::experiments

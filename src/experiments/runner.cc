@@ -32,15 +32,23 @@ std::size_t FirstIndexAtOrAfter(const std::vector<double>& t, double t0) {
 }
 
 // Columns 1-14 always; 15-18 (x_m, y_m, yaw_deg, tracker_lateral_m) in field tests, and 19
-// (tracking_error_m, the true signed error against the path) with a path.
-void WriteCsv(const std::string& path, const sim::SimSeries& s, const std::vector<double>& tracking_m) {
+// (tracking_error_m, the true signed error against the path) with a path; then, in every run,
+// p_ls_bar and pump_flow_lpm (the supply side, docs/plant.md). Returns the header's names, so
+// plots can find a column by name (CsvColumn).
+std::vector<std::string> WriteCsv(const std::string& path, const sim::SimSeries& s,
+                                  const std::vector<double>& tracking_m) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error(fmt::format("cannot write {}", path));
   const bool field = s.x_m.size() == s.t_s.size() && !s.x_m.empty();
-  out << "time_s,target_deg,measured_deg,angle_deg,setpoint,spool,p_a_bar,p_b_bar,p_pump_bar,"
-         "load_n,ehpv_flow_lpm,column_deg,deflection_deg,motor_torque_nm"
-      << (field ? ",x_m,y_m,yaw_deg,tracker_lateral_m" : "")
-      << (field && tracking_m.size() == s.t_s.size() ? ",tracking_error_m\n" : "\n");
+  const bool tracking = field && tracking_m.size() == s.t_s.size();
+  std::vector<std::string> names = {"time_s", "target_deg", "measured_deg", "angle_deg", "setpoint",
+                                    "spool", "p_a_bar", "p_b_bar", "p_pump_bar", "load_n",
+                                    "ehpv_flow_lpm", "column_deg", "deflection_deg", "motor_torque_nm"};
+  if (field) names.insert(names.end(), {"x_m", "y_m", "yaw_deg", "tracker_lateral_m"});
+  if (tracking) names.push_back("tracking_error_m");
+  names.insert(names.end(), {"p_ls_bar", "pump_flow_lpm"});
+  for (std::size_t i = 0; i < names.size(); ++i) out << (i ? "," : "") << names[i];
+  out << "\n";
   for (std::size_t i = 0; i < s.t_s.size(); ++i) {
     out << fmt::format("{:.3f},{:.4f},{:.4f},{:.4f},{:.1f},{:.4f},{:.3f},{:.3f},{:.3f},{:.1f},{:.3f},{:.3f},{:.3f},{:.4f}",
                        s.t_s[i], s.target_deg[i], s.measured_deg[i], s.angle_deg[i], s.setpoint[i],
@@ -48,12 +56,22 @@ void WriteCsv(const std::string& path, const sim::SimSeries& s, const std::vecto
                        s.ehpv_flow_lpm[i], s.column_deg[i], s.deflection_deg[i], s.motor_torque_nm[i]);
     if (field) {
       out << fmt::format(",{:.4f},{:.4f},{:.3f},{:.4f}", s.x_m[i], s.y_m[i], s.yaw_deg[i], s.tracker_lateral_m[i]);
-      if (tracking_m.size() == s.t_s.size()) out << fmt::format(",{:.4f}", tracking_m[i]);
+      if (tracking) out << fmt::format(",{:.4f}", tracking_m[i]);
     }
+    out << fmt::format(",{:.3f},{:.3f}", s.p_ls_bar[i], s.pump_flow_lpm[i]);
     out << "\n";
   }
   out.flush();
   if (!out) throw std::runtime_error(fmt::format("error writing {}", path));
+  return names;
+}
+
+// 1-based position of a named CSV column (plots address gnuplot columns by number).
+int CsvColumn(const std::vector<std::string>& names, const std::string& name) {
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == name) return static_cast<int>(i) + 1;
+  }
+  throw std::logic_error("no CSV column " + name);
 }
 
 }  // namespace
@@ -71,21 +89,10 @@ double ResolveLoadOrifice(Scenario& s) {
   if (load.kind != sim::LoadKind::kHil || load.orifice_area_mm2 > 0.0 || load.peak_load_n <= 0.0) {
     return load.orifice_area_mm2;
   }
-  constexpr int kMaxRuns = 8;
-  constexpr double kTolerance = 0.03;
-  const double wanted = load.peak_load_n;
-  sim::SimConfig c = s.sim;
-  c.sinks.clear();
-  double area_mm2 = sim::HilOrificeAreaM2(c) * 1e6;
-  for (int i = 0; i < kMaxRuns; ++i) {
-    c.load.orifice_area_mm2 = area_mm2;
-    const double peak = PeakAbs(sim::RunSimulation(c).series.load_n);
-    if (!(peak > 0.0)) break;  // the wheel never moved: keep the nominal orifice
-    if (std::fabs(peak - wanted) <= kTolerance * wanted || i + 1 == kMaxRuns) break;
-    area_mm2 *= std::sqrt(peak / wanted);
-  }
-  load.orifice_area_mm2 = area_mm2;
-  return area_mm2;
+  // SYSTEM.md 4.4: the orifice law turns the commanded sine's own peak piston speed into the
+  // peak load; no run, no search on transient spikes.
+  load.orifice_area_mm2 = sim::HilOrificeAreaM2(s.sim) * 1e6;
+  return load.orifice_area_mm2;
 }
 
 double MetricOrNan(const nlohmann::json& v, double k) {
@@ -136,6 +143,9 @@ nlohmann::json ComputeMetrics(const Scenario& sc, const sim::SimResult& r, const
     m["mean_stall_after_reversal_s"] = nullptr;
   }
   m["peak_load_n"] = PeakAbs(s.load_n);
+  m["p95_load_n"] = s.load_n.size() > i0
+                        ? nlohmann::json(PercentileAbs(std::span<const double>(s.load_n).subspan(i0), 95.0))
+                        : nlohmann::json(nullptr);
   // Field tests with a path: tracking error of the rear-axle centre against the path geometry.
   m["rms_tracking_error_straight_m"] = nullptr;
   m["rms_tracking_error_curve_m"] = nullptr;
@@ -193,7 +203,7 @@ std::string RepCsvPath(const std::string& base, int i) {
 RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
   RunOutput out;
   const double tau = ResolveDeadTime(sc);
-  const bool orifice_searched = sc.sim.load.kind == sim::LoadKind::kHil &&
+  const bool orifice_sized = sc.sim.load.kind == sim::LoadKind::kHil &&
                                 sc.sim.load.orifice_area_mm2 <= 0.0 && sc.sim.load.peak_load_n > 0.0;
   ResolveLoadOrifice(sc);
   std::filesystem::create_directories(opt.out_dir);
@@ -204,6 +214,7 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
   const guidance::Path path = has_path ? sim::BuildPath(sc.sim.field) : guidance::Path{};  // once per run
 
   std::vector<nlohmann::json> rep_metrics;
+  std::vector<std::string> columns;  // of the first repetition's CSV, which the plots read
   nlohmann::json rep_docs = nlohmann::json::array();
   double simulated_before = 0.0;
   for (int i = 0; i < reps; ++i) {
@@ -221,7 +232,8 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
     if (has_path && !r.series.x_m.empty()) {
       tracking = guidance::ComputeTrackingError(path, r.series.x_m, r.series.y_m).errors_m;
     }
-    WriteCsv(csv, r.series, tracking);
+    const auto names = WriteCsv(csv, r.series, tracking);
+    if (i == 0) columns = names;
     rep_metrics.push_back(ComputeMetrics(sc, r, has_path ? &path : nullptr));
     rep_docs.push_back({{"repetition", i + 1},
                         {"sensor_seed", cfg.plant.sensor.seed},
@@ -257,7 +269,7 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
                             ? "n/a (dead-time compensation off)"
                             : (sc.tau_dt_given ? "scenario" : "identified (identify deadtime)")},
       {"hil_orifice_area_mm2", out.result.hil_orifice_area_mm2},
-      {"hil_orifice_source", orifice_searched ? "searched for the peak load" : "scenario"},
+      {"hil_orifice_source", orifice_sized ? "sized from the sine's peak piston speed (SYSTEM.md 4.4)" : "scenario"},
       {"plant_step_s", sc.sim.plant_step_s},
       {"duration_s", sc.sim.duration_s},
       {"repetitions", reps},
@@ -333,6 +345,13 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
     spec.panels.push_back({"Chamber pressures and load", "pressure (bar)",
                            {{"p_A", 7, "x1y1", "lines"}, {"p_B", 8, "x1y1", "lines"}, {"load", 10, "x1y2", "lines"}},
                            "load (N)"});
+    if (ehpv) {
+      spec.panels.push_back({"Supply: PVP and meter-in", "pressure (bar)",
+                             {{"pump pressure", CsvColumn(columns, "p_pump_bar"), "x1y1", "lines"},
+                              {"load-sensing pressure", CsvColumn(columns, "p_ls_bar"), "x1y1", "lines"},
+                              {"meter-in flow", CsvColumn(columns, "ehpv_flow_lpm"), "x1y2", "lines"}},
+                             "flow (L/min)"});
+    }
     try_plot([&] { RenderPlot(spec); }, spec.output_path);
     out.plot_path = out.plots.empty() ? "" : out.plots.front();
     if (field) {

@@ -183,7 +183,9 @@ class Registry {
     Number("controller.sf_threshold_deg", &k.sf_threshold_deg);
     Number("controller.sf_impulse", &k.sf_impulse);
     Number("controller.sf_duration_s", &k.sf_duration_s);
-    Bool("controller.low_pass", &k.low_pass_enabled);
+    Enum("controller.low_pass", &k.low_pass,
+         {{"off", control::LowPass::kOff}, {"target", control::LowPass::kTarget},
+          {"measured", control::LowPass::kMeasured}});
     Number("controller.low_pass_cutoff_hz", &k.low_pass_cutoff_hz);
     Number("controller.target_rate_filter_s", &k.target_rate_filter_s);
 
@@ -238,7 +240,12 @@ class Registry {
     Number("ehpv.hysteresis_frac", &v.hysteresis_frac);
     Number("ehpv.overlap_frac", &v.overlap_frac);
     Number("ehpv.meter_out_area_ratio", &v.meter_out_area_ratio);
+    Bool("ehpv.compensated", &v.compensated);
     Number("ehpv.compensator_dp_pa", &v.compensator_dp_pa);
+    Number("pvp.neutral_pressure_pa", &v.pvp.neutral_pressure_pa);
+    Number("pvp.neutral_slope_pa_per_lpm", &v.pvp.neutral_slope_pa_per_lpm);
+    Number("pvp.margin_pa", &v.pvp.margin_pa);
+    Number("pvp.margin_slope_pa_per_lpm", &v.pvp.margin_slope_pa_per_lpm);
     Number("ehpv.hydraulic_diameter_m", &v.hydraulic_diameter_m);
     Number("ehpv.leakage_m3_s_pa", &v.leakage_m3_s_pa);
 
@@ -252,6 +259,7 @@ class Registry {
     Number("cylinder.coulomb_friction_n", &y.coulomb_friction_n);
     Number("cylinder.stribeck_velocity_m_s", &y.stribeck_velocity_m_s);
     Number("cylinder.viscous_n_s_m", &y.viscous_n_s_m);
+    Number("cylinder.pressure_friction_n_per_pa", &y.pressure_friction_n_per_pa);
     Number("cylinder.internal_leakage_m3_s_pa", &y.internal_leakage_m3_s_pa);
 
     auto& o = c.plant.oil;
@@ -264,6 +272,8 @@ class Registry {
     Number("oil.cd_k2", &o.cd_k2);
     Number("oil.dp_laminar_pa", &o.dp_laminar_pa);
 
+    Number("pump.displacement_cc_rev", &c.plant.pump.displacement_cc_rev);
+    Number("pump.leakage_m3_s_pa", &c.plant.pump.leakage_m3_s_pa);
     Number("pump.relief_pressure_pa", &c.plant.pump.relief_pressure_pa);
     Number("pump.max_flow_lpm", &c.plant.pump.max_flow_lpm);
     Number("geometry.arm_length_m", &c.plant.geometry.arm_length_m);

@@ -29,6 +29,7 @@ void CylinderParams::Validate() const {
   }
   RequirePositive("cylinder.stribeck_velocity_m_s", stribeck_velocity_m_s);
   RequireNonNegative("cylinder.viscous_n_s_m", viscous_n_s_m);
+  RequireInRange("cylinder.pressure_friction_n_per_pa", pressure_friction_n_per_pa, 0.0, 1e-3);
   RequireNonNegative("cylinder.internal_leakage_m3_s_pa", internal_leakage_m3_s_pa);
   RequirePositive("cylinder.end_stop_stiffness_n_m", end_stop_stiffness_n_m);
   RequireNonNegative("cylinder.end_stop_damping_n_s_m", end_stop_damping_n_s_m);
@@ -38,6 +39,7 @@ Cylinder::Cylinder(const CylinderParams& params, double bulk_modulus_pa, double 
     : params_(params), bulk_modulus_pa_(bulk_modulus_pa), relief_pa_(relief_pa) {
   params_.Validate();
   area_ = params_.AnnulusArea();
+  breakaway_ratio_ = params_.coulomb_friction_n > 0.0 ? params_.static_friction_n / params_.coulomb_friction_n : 1.0;
 }
 
 void Cylinder::Step(const CylinderInputs& in, double fluidity_ratio, double dt_s) {
@@ -61,8 +63,10 @@ void Cylinder::Step(const CylinderInputs& in, double fluidity_ratio, double dt_s
     if (s.velocity_m_s * dir > 0.0) f_stop += params_.end_stop_damping_n_s_m * std::fabs(s.velocity_m_s);
     f_drive -= dir * f_stop;
   }
-  const double f_static = params_.static_friction_n + in.extra_static_n;
-  const double f_coulomb = params_.coulomb_friction_n + in.extra_coulomb_n;
+  // Seal friction grows with the pressure the seals are pressed by.
+  const double f_pressure = params_.pressure_friction_n_per_pa * (s.p_a_pa + s.p_b_pa);
+  const double f_static = params_.static_friction_n + in.extra_static_n + breakaway_ratio_ * f_pressure;
+  const double f_coulomb = params_.coulomb_friction_n + in.extra_coulomb_n + f_pressure;
   const double m = params_.moving_mass_kg;
   const double v = s.velocity_m_s;
   // Sticking: velocity has come to rest and the drive cannot break away.

@@ -9,6 +9,8 @@
 //   dp_b/dt = beta / (V0 + A (L/2 - y)) * (q_b + A v + q_leak)
 //   m dv/dt = (p_a - p_b) A - F_friction(v) - F_load - F_stop
 //   F_friction = sign(v) (F_c + (F_s - F_c) exp(-(v/v_s)^2)) + b v   (Stribeck)
+//   seals: F_c = F_c0 + f_p (p_a + p_b),  F_s = F_s0 + (F_s0/F_c0) f_p (p_a + p_b)
+//          (preload plus a term growing with chamber pressure; break-away ratio kept)
 //   stick (Karnopp): |v| ~ 0 and |driving force| <= F_s  ->  v = 0
 //   end stops at +-L/2: stiff spring-damper.
 // Pressures are held in [0, relief]: anti-cavitation and relief valves of the circuit.
@@ -27,6 +29,7 @@ struct CylinderParams {
   double coulomb_friction_n = 400.0;     ///< seals, sliding
   double stribeck_velocity_m_s = 0.004;
   double viscous_n_s_m = 3000.0;
+  double pressure_friction_n_per_pa = 1e-6;  ///< f_p: seal friction per Pa of p_a + p_b
   double internal_leakage_m3_s_pa = 1e-13;
   double end_stop_stiffness_n_m = 2e7;
   double end_stop_damping_n_s_m = 2e4;
@@ -68,6 +71,7 @@ class Cylinder {
  private:
   CylinderParams params_;
   double area_;
+  double breakaway_ratio_ = 1.0;  // F_s0 / F_c0, applied to the pressure term
   double bulk_modulus_pa_;
   double relief_pa_;
   CylinderState state_;

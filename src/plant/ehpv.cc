@@ -18,6 +18,7 @@ void EhpvParams::Validate() const {
   metering_area_mm2.Validate("ehpv.metering_area_mm2");
   RequirePositive("ehpv.meter_out_area_ratio", meter_out_area_ratio);
   RequirePositive("ehpv.compensator_dp_pa", compensator_dp_pa);
+  pvp.Validate();
   RequirePositive("ehpv.hydraulic_diameter_m", hydraulic_diameter_m);
   RequireNonNegative("ehpv.leakage_m3_s_pa", leakage_m3_s_pa);
 }
@@ -58,35 +59,41 @@ void Ehpv::Step(double command, bool block, TimeNs now, double dt_s) {
 }
 
 EhpvFlows Ehpv::Flows(const Oil& oil, double pump_flow_m3_s, double p_a_pa, double p_b_pa,
-                      double p_tank_pa, double relief_pa) const {
+                      double p_tank_pa, double p_down_pa, double relief_pa) const {
   EhpvFlows f;
   const double leak_g = params_.leakage_m3_s_pa * oil.fluidity_ratio();
   const double s = std::fabs(spool_);
   double area_in = 0.0;
   if (s > params_.overlap_frac) area_in = params_.metering_area_mm2(s) * 1e-6;
   if (area_in <= 0.0) {
-    // Neutral: work ports sealed by the overlap; small laminar leakage to tank.
+    // Neutral: work ports sealed by the overlap, LS drained; small laminar leakage to tank.
+    const SupplyState sup = SolveOpenCentreSupply(params_.pvp, pump_flow_m3_s, 0.0, 0.0, p_down_pa,
+                                                  relief_pa, params_.compensated, params_.compensator_dp_pa);
     f.q_a_m3_s = -leak_g * (p_a_pa - p_tank_pa);
     f.q_b_m3_s = -leak_g * (p_b_pa - p_tank_pa);
+    f.q_bypass_m3_s = sup.q_bypass_m3_s;
+    f.supply_pressure_pa = sup.p_pump_pa;
     return f;
   }
   const bool extend = spool_ > 0.0;
   const double p_in = extend ? p_a_pa : p_b_pa;
   const double p_out = extend ? p_b_pa : p_a_pa;
-  const double dp_avail = std::min(params_.compensator_dp_pa, relief_pa - p_in);
-  if (cd_generation_ != oil.generation()) {
+  if (cd_generation_ != oil.generation()) {  // Cd at the nominal margin, per temperature
     cd_generation_ = oil.generation();
-    cd_ = oil.DischargeCoefficient(params_.hydraulic_diameter_m, params_.compensator_dp_pa);
+    cd_ = oil.DischargeCoefficient(params_.hydraulic_diameter_m, params_.pvp.margin_pa);
+    k_per_area_ = cd_ * std::sqrt(2.0 / oil.density());
   }
-  const double cd = cd_;
-  double q_in = dp_avail > 0.0 ? oil.OrificeFlow(cd, area_in, dp_avail) : 0.0;
-  q_in = std::min(q_in, pump_flow_m3_s);
-  const double q_out = oil.OrificeFlow(cd, params_.meter_out_area_ratio * area_in, p_out - p_tank_pa);
-  const double supply = p_in + (dp_avail > 0.0 ? dp_avail : 0.0);
-  const double leak_in = leak_g * (supply - p_in);
+  const SupplyState sup =
+      SolveOpenCentreSupply(params_.pvp, pump_flow_m3_s, k_per_area_ * area_in, p_in, p_down_pa,
+                            relief_pa, params_.compensated, params_.compensator_dp_pa);
+  const double q_in = sup.q_in_m3_s;
+  const double q_out = oil.OrificeFlow(cd_, params_.meter_out_area_ratio * area_in, p_out - p_tank_pa);
+  const double leak_in = leak_g * std::max(0.0, sup.p_pump_pa - p_in);
   const double leak_out = leak_g * (p_out - p_tank_pa);
   f.q_pump_used_m3_s = q_in;
-  f.supply_pressure_pa = supply;
+  f.q_bypass_m3_s = sup.q_bypass_m3_s;
+  f.supply_pressure_pa = sup.p_pump_pa;
+  f.p_ls_pa = sup.p_ls_pa;
   if (extend) {
     f.q_a_m3_s = q_in + leak_in;
     f.q_b_m3_s = -q_out - leak_out;

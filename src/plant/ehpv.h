@@ -11,8 +11,10 @@
 //             r = 1/t_neutral_to_full moving away from neutral, 1/t_full_to_neutral towards it;
 //             errors below the hysteresis band are not corrected (positioning hysteresis).
 //   metering: A_in = A_m(|s|) (0 inside the overlap |s| < s_ov), A_out = k_out * A_in;
-//             the inlet compensator holds dp_c across the meter-in edge while the pump can
-//             supply it:  Q_in = min(Cd A_in sqrt(2 dp_c / rho), Q_pump),  dp limited by relief;
+//             supply: the open-centre PVP holds p_P = max(p_D + p_n(Q_bp), p_LS + dp_m(Q_bp))
+//             (plant/pump.h), p_LS = the fed chamber's pressure; uncompensated section (the
+//             default): Q_in = Cd A_in sqrt(2 (p_P - p_load) / rho); compensated: the section's
+//             compensator holds dp_c while the supply allows it; Q_in <= Q_pump, p_P <= relief;
 //             Q_out = Cd A_out sqrt(2 (P_return_chamber - P_tank) / rho).
 //   leakage : laminar, G_leak * (eta0/eta) * dp, from the supply to each work port and tank.
 // Theory and calibration: docs/plant.md.
@@ -23,6 +25,7 @@
 #include "common/table.h"
 #include "common/time.h"
 #include "plant/oil.h"
+#include "plant/pump.h"
 
 namespace ehsteer::plant {
 
@@ -36,13 +39,18 @@ struct EhpvParams {
   // PVG 32 section
   double overlap_frac = 35.0 / 250.0;    ///< spool overlap: no flow below set-point ~35 of 250
   /// Meter-in area versus spool position (fraction of stroke) [mm^2]; see docs/plant.md.
-  /// Derived once from the thesis fit at 19.3 L/min and 40 C (docs/plant.md, "Calibration").
+  /// Fitted once to the thesis fit at 19.3 L/min and 40 C with the default PVP and an
+  /// uncompensated section (docs/plant.md, "Calibration"; ValveCurveAt19LpmIsTheFittedOne).
   Table1D metering_area_mm2{
       {0.14, 0.15, 0.16, 0.18, 0.20, 0.25, 0.30, 0.40, 0.50, 0.60, 0.70, 0.80, 0.90, 1.00},
-      {0.0, 0.411, 0.599, 0.943, 1.250, 1.900, 2.432, 3.271, 3.921, 4.453, 4.902, 5.292, 5.635,
-       5.942}};
+      {0.0, 0.422, 0.616, 0.971, 1.290, 1.969, 2.527, 3.416, 4.111, 4.683, 5.170, 5.593, 5.969,
+       6.306}};
   double meter_out_area_ratio = 1.5;     ///< A_out / A_in (meter-out edge is larger)
-  double compensator_dp_pa = 10.0e5;     ///< inlet compensator margin across meter-in
+  /// The work section (PVB) has its own pressure compensator. Default false: the thesis lists a
+  /// "load dependent dead band", which a compensated section is built to remove (docs/plant.md).
+  bool compensated = false;
+  double compensator_dp_pa = 7.3e5;      ///< compensated section: drop held across the spool
+  PvpParams pvp;                         ///< the open-centre pump-side module
   double hydraulic_diameter_m = 1.0e-3;  ///< for the Cd law
   double leakage_m3_s_pa = 2.0e-13;      ///< laminar spool leakage at the reference viscosity
 
@@ -52,8 +60,10 @@ struct EhpvParams {
 struct EhpvFlows {
   double q_a_m3_s = 0.0;         ///< into chamber A (negative: out of A)
   double q_b_m3_s = 0.0;         ///< into chamber B
-  double q_pump_used_m3_s = 0.0; ///< taken from the supply (the rest passes the open centre)
-  double supply_pressure_pa = 0.0;
+  double q_pump_used_m3_s = 0.0; ///< meter-in flow taken from the supply
+  double q_bypass_m3_s = 0.0;    ///< surplus the PVP passes on to the hydrostatic valve
+  double supply_pressure_pa = 0.0;  ///< pump pressure p_P set by the PVP
+  double p_ls_pa = 0.0;          ///< load-sensing pressure (0 with the spool in neutral)
 };
 
 class Ehpv {
@@ -62,9 +72,10 @@ class Ehpv {
 
   /// Advances the actuator one step: `command` in [-1, 1], `block` forces neutral.
   void Step(double command, bool block, TimeNs now, double dt_s);
-  /// Metering for the current spool position.
+  /// PVP and metering for the current spool position; `p_down_pa` is the pressure at the
+  /// hydrostatic valve's supply port, downstream of the PVP's bypass.
   EhpvFlows Flows(const Oil& oil, double pump_flow_m3_s, double p_a_pa, double p_b_pa,
-                  double p_tank_pa, double relief_pa) const;
+                  double p_tank_pa, double p_down_pa, double relief_pa) const;
 
   double spool() const { return spool_; }
   void set_spool(double s) { spool_ = s; }
@@ -84,6 +95,7 @@ class Ehpv {
   double last_command_ = 0.0;
   mutable int cd_generation_ = -1;  // Cd cached per oil temperature
   mutable double cd_ = 0.0;
+  mutable double k_per_area_ = 0.0;  // Cd sqrt(2/rho)
 };
 
 }  // namespace ehsteer::plant

@@ -8,11 +8,6 @@
 
 namespace ehsteer::plant {
 
-void PumpParams::Validate() const {
-  RequireInRange("pump.relief_pressure_pa", relief_pressure_pa, 1e6, 5e7);
-  RequirePositive("pump.max_flow_lpm", max_flow_lpm);
-}
-
 namespace {
 const SteeringPlantParams& Validated(const SteeringPlantParams& p) {
   p.pump.Validate();
@@ -42,17 +37,21 @@ const SteeringPlantOutputs& SteeringPlant::Step(const SteeringPlantInputs& in, T
     oil_.SetTemperature(Clamp(in.oil_temperature_c, -30.0, 120.0));
   }
   const double relief = params_.pump.relief_pressure_pa;
-  const double q_pump =
+  const double q_ideal =
       LpmToM3s(Clamp(std::isfinite(in.pump_flow_lpm) ? in.pump_flow_lpm : 0.0, 0.0,
                      params_.pump.max_flow_lpm));
+  const double q_pump = GearPumpFlow(params_.pump, q_ideal, out_.p_pump_pa, oil_.fluidity_ratio());
   const CylinderState& cs = cylinder_.state();
 
   ehpv_.Step(in.ehpv_command, in.ehpv_block || !in.automatic_mode, now, dt_s);
   EhpvFlows ef;
-  if (in.automatic_mode) ef = ehpv_.Flows(oil_, q_pump, cs.p_a_pa, cs.p_b_pa, 0.0, relief);
-  const double q_downstream = std::max(0.0, q_pump - ef.q_pump_used_m3_s);
+  if (in.automatic_mode) {
+    ef = ehpv_.Flows(oil_, q_pump, cs.p_a_pa, cs.p_b_pa, 0.0, hydrostatic_supply_pa_, relief);
+  }
+  const double q_downstream = in.automatic_mode ? ef.q_bypass_m3_s : q_pump;
   const HydrostaticFlows hf = hydrostatic_.Flows(oil_, q_downstream, cs.p_a_pa, cs.p_b_pa, relief);
   hydrostatic_.Step(in.eps_torque_nm, hf.metering_flow_m3_s, dt_s);
+  hydrostatic_supply_pa_ = hf.supply_pressure_pa;
 
   CylinderInputs ci;
   ci.q_a_m3_s = ef.q_a_m3_s + hf.q_a_m3_s;
@@ -70,7 +69,9 @@ const SteeringPlantOutputs& SteeringPlant::Step(const SteeringPlantInputs& in, T
   out_.velocity_m_s = s.velocity_m_s;
   out_.p_a_pa = s.p_a_pa;
   out_.p_b_pa = s.p_b_pa;
-  out_.p_pump_pa = std::max(ef.supply_pressure_pa, hf.supply_pressure_pa);
+  out_.p_pump_pa = in.automatic_mode ? ef.supply_pressure_pa : hf.supply_pressure_pa;
+  out_.p_ls_pa = ef.p_ls_pa;
+  out_.pump_flow_lpm = M3sToLpm(q_pump);
   out_.spool = ehpv_.spool();
   out_.ehpv_flow_lpm = M3sToLpm(ef.q_pump_used_m3_s);
   out_.hydrostatic_flow_lpm = M3sToLpm(hf.metering_flow_m3_s);

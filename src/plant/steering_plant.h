@@ -6,10 +6,13 @@
 //   [-1, 1] and block, EPS motor torque command [N m], HIL load coefficient, extra resistance.
 // State : EHPV spool; column, rotor; cylinder position, velocity, chamber pressures.
 // Outputs (SteeringPlantOutputs): true and measured steered angle, pressures, flows, forces.
-// Circuit per step: Q_pump -> EHPV meter-in (automatic mode only) -> the rest through the
-// EHPV open centre -> hydrostatic valve supply -> its open centre to tank. Both valves' work
-// ports are teed to the cylinder chambers. Flows are evaluated with the pressures at the start
-// of the step; the cylinder then integrates pressures and motion (semi-implicit Euler).
+// Circuit per step: gear pump Q_P = V n - C_l p_P (plant/pump.h, p_P of the previous step) ->
+// EHPV (automatic mode only): the open-centre PVP sets p_P from the load-sensing pressure and
+// the EHPV meters in; the surplus passes on -> hydrostatic valve supply (its supply pressure of
+// the previous step is the PVP's downstream pressure) -> its open centre to tank. Manual mode:
+// all of Q_P to the hydrostatic valve, p_P = its supply pressure. Both valves' work ports are
+// teed to the cylinder chambers. Flows are evaluated with the pressures at the start of the
+// step; the cylinder then integrates pressures and motion (semi-implicit Euler).
 // Step does no I/O and allocates nothing.
 #pragma once
 
@@ -20,15 +23,10 @@
 #include "plant/hydrostatic_valve.h"
 #include "plant/load.h"
 #include "plant/oil.h"
+#include "plant/pump.h"
 #include "plant/sensor.h"
 
 namespace ehsteer::plant {
-
-struct PumpParams {
-  double relief_pressure_pa = 145.0 * 98'066.5;  ///< hydrostatic valve relief, 145 kgf/cm2
-  double max_flow_lpm = 24.5;                     ///< HIL inverter-driven gear pump maximum
-  void Validate() const;
-};
 
 struct SteeringPlantParams {
   OilParams oil;
@@ -62,6 +60,8 @@ struct SteeringPlantOutputs {
   double p_a_pa = 0.0;
   double p_b_pa = 0.0;
   double p_pump_pa = 0.0;
+  double p_ls_pa = 0.0;             ///< load-sensing pressure at the PVP (0: EHPV in neutral)
+  double pump_flow_lpm = 0.0;       ///< delivered by the gear pump (after its leakage)
   double spool = 0.0;
   double ehpv_flow_lpm = 0.0;       ///< meter-in flow of the EHPV
   double hydrostatic_flow_lpm = 0.0;
@@ -94,6 +94,7 @@ class SteeringPlant {
   Cylinder cylinder_;
   WheelAngleSensor sensor_;
   SteeringPlantOutputs out_;
+  double hydrostatic_supply_pa_ = 0.0;  // last step's, the PVP's downstream pressure
 };
 
 }  // namespace ehsteer::plant

@@ -60,7 +60,7 @@ void SimConfig::Validate() const {
 void SimSeries::Reserve(std::size_t n, bool field) {
   for (auto* v : {&t_s, &target_deg, &measured_deg, &angle_deg, &setpoint, &spool, &p_a_bar,
                   &p_b_bar, &p_pump_bar, &load_n, &ehpv_flow_lpm, &column_deg, &deflection_deg,
-                  &motor_torque_nm}) {
+                  &motor_torque_nm, &p_ls_bar, &pump_flow_lpm}) {
     v->reserve(n);
   }
   if (!field) return;
@@ -257,6 +257,8 @@ void HilRig::Log(TimeNs now, SimSeries& s) const {
   s.column_deg.push_back(o.column_deg);
   s.deflection_deg.push_back(o.deflection_deg);
   s.motor_torque_nm.push_back(o.motor_torque_nm);
+  s.p_ls_bar.push_back(PaToBar(o.p_ls_pa));
+  s.pump_flow_lpm.push_back(o.pump_flow_lpm);
   if (!tractor_) return;
   const auto& st = tractor_->state();
   s.x_m.push_back(st.x_m);

@@ -72,7 +72,8 @@ struct SimConfig {
 
 struct SimSeries {
   std::vector<double> t_s, target_deg, measured_deg, angle_deg, setpoint, spool, p_a_bar, p_b_bar,
-      p_pump_bar, load_n, ehpv_flow_lpm, column_deg, deflection_deg, motor_torque_nm;
+      p_pump_bar, load_n, ehpv_flow_lpm, column_deg, deflection_deg, motor_torque_nm, p_ls_bar,
+      pump_flow_lpm;
   /// Field tests only (empty otherwise): the rear-axle centre's true track in the local frame,
   /// its yaw, and the path tracker's own estimate of its lateral deviation (from the bus).
   std::vector<double> x_m, y_m, yaw_deg, tracker_lateral_m;

@@ -107,12 +107,30 @@ TEST(SteeringControllerTest, DisengagedGivesZero) {
 
 TEST(SteeringControllerTest, LowPassFilterSmoothsTheMeasuredAngle) {
   auto p = POnly();
-  p.low_pass_enabled = true;
+  p.low_pass = LowPass::kMeasured;
   SteeringController c(p);
   c.Step(Engaged(0.0, 0.0), kDt);
   const auto out = c.Step(Engaged(0.0, 1.0), kDt);  // a 1 deg jump in the measurement
   const double alpha = kDt / (kDt + 1.0 / (2.0 * 3.14159265358979 * p.low_pass_cutoff_hz));
   EXPECT_NEAR(out.error_deg, -alpha, 1e-9);
+}
+
+TEST(SteeringControllerTest, TargetPrefilterSmoothsTheTargetNotTheMeasurement) {
+  auto p = POnly();
+  p.low_pass = LowPass::kTarget;
+  SteeringController c(p);
+  c.Step(Engaged(0.0, 0.0), kDt);
+  const double alpha = kDt / (kDt + 1.0 / (2.0 * 3.14159265358979 * p.low_pass_cutoff_hz));
+  const auto target_jump = c.Step(Engaged(1.0, 0.0), kDt);  // a 1 deg jump in the target
+  EXPECT_NEAR(target_jump.error_deg, alpha, 1e-9);
+  const auto measured_jump = c.Step(Engaged(1.0, 1.0), kDt);  // the measurement is not filtered
+  EXPECT_NEAR(measured_jump.error_deg, alpha + (1.0 - alpha) * alpha - 1.0, 1e-9);
+}
+
+TEST(SteeringControllerTest, LowPassIsOffByDefault) {
+  SteeringController c(POnly());
+  c.Step(Engaged(0.0, 0.0), kDt);
+  EXPECT_NEAR(c.Step(Engaged(1.0, 0.0), kDt).error_deg, 1.0, 1e-12);
 }
 
 }  // namespace

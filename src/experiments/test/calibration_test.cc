@@ -8,6 +8,8 @@
 #include "experiments/identify.h"
 #include "experiments/runner.h"
 #include "experiments/scenario.h"
+#include "plant/geometry.h"
+#include "plant/load.h"
 
 namespace ehsteer::experiments {
 namespace {
@@ -46,13 +48,22 @@ TEST(CalibrationTest, HilSineStallShrinksWithTheStaticFrictionImpulse) {
   EXPECT_LT(stall_sf, stall_db);
 }
 
-TEST(CalibrationTest, HilLoadPeaksNearTheScenariosPeakLoad) {
+// The HIL load is set as the thesis set it (SYSTEM.md 4.4): the orifice law turns the sine's own
+// peak piston speed into the scenario's load. That sizing is an input, checked exactly here; the
+// force the cylinder then feels (spikes when it catches up after a stall) is a prediction.
+TEST(CalibrationTest, HilOrificeIsSizedFromTheSinesPeakPistonSpeed) {
   for (double peak : {1200.0, 2300.0}) {
-    const auto m = MetricsOf("hil-sine-load-" + std::to_string(static_cast<int>(peak)));
-    EXPECT_NEAR(m["peak_load_n"].get<double>(), peak, 0.1 * peak);
+    Scenario s = LoadScenario(ScenarioPath("hil-sine-load-" + std::to_string(static_cast<int>(peak))));
+    const double area_m2 = ResolveLoadOrifice(s) * 1e-6;
+    const double k = plant::HilLoadCoefficient(s.sim.plant.hil_load, s.sim.plant.oil.density_kg_m3, area_m2);
+    const double v_peak = s.sim.target.PeakRateDegS() / plant::AngleRateDegPerM(s.sim.plant.geometry, 0.0);
+    EXPECT_NEAR(k * v_peak * v_peak, peak, 1e-6 * peak);
   }
 }
 
+// Fitted: the meter-in area table was derived from the thesis fit at 19.3 L/min (docs/plant.md),
+// so the 19.3 L/min rates and refit are a regression guard. Predicted by the PVP and pump model:
+// 14.5 L/min close to 19.3, and 9.5 L/min capped by the pump flow.
 TEST(CalibrationTest, ValveRateFollowsTheThesisFitAt19LpmAndDropsAt9Lpm) {
   const sim::SimConfig base;
   const auto v19 = IdentifyValve(base, 19.3);

@@ -346,6 +346,15 @@ TEST(PeakAbsTest, PeakAbsReturnsLargestMagnitude) {
   EXPECT_DOUBLE_EQ(PeakAbs(std::vector<double>{}), 0.0);
 }
 
+TEST(PercentileAbsTest, NinetyFifthPercentileIgnoresTheFewLargestSpikes) {
+  std::vector<double> values;
+  for (int i = 1; i <= 100; ++i) values.push_back(i % 2 ? -i : i);  // |v| = 1..100
+  EXPECT_DOUBLE_EQ(PercentileAbs(values, 95.0), 95.0);  // rank ceil(0.95 * 100) = 95
+  EXPECT_DOUBLE_EQ(PercentileAbs(values, 100.0), PeakAbs(values));
+  EXPECT_DOUBLE_EQ(PercentileAbs(std::vector<double>{}, 95.0), 0.0);
+  EXPECT_THROW(PercentileAbs(values, 0.0), ConfigError);
+}
+
 TEST(InputValidationTest, MetricsRejectNonIncreasingTime) {
   const std::vector<double> t = {0.0, 0.1, 0.1, 0.3};
   const std::vector<double> y = {0.0, 1.0, 2.0, 3.0};

@@ -38,18 +38,22 @@ TEST(EhpvTest, NoFlowInsideTheOverlap) {
   Ehpv v{EhpvParams{}};
   v.set_spool(30.0 / 250.0);
   Oil oil{OilParams{}};
-  const auto f = v.Flows(oil, LpmToM3s(19.3), 10e5, 10e5, 0.0, 140e5);
+  const auto f = v.Flows(oil, LpmToM3s(19.3), 10e5, 10e5, 0.0, 1e5, 140e5);
   EXPECT_EQ(f.q_pump_used_m3_s, 0.0);
   EXPECT_LT(std::fabs(f.q_a_m3_s), 1e-6);
 }
 
-TEST(EhpvTest, CompensatedFlowDoesNotDependOnTheLoadPressure) {
+// The PVP raises the pump pressure with the load-sensing pressure: while the pump has flow to
+// spare, even the uncompensated section sees the same margin, so the load does not change Q_in.
+TEST(EhpvTest, LoadSensingKeepsTheMeteredFlowWhileThePumpHasFlowToSpare) {
   Ehpv v{EhpvParams{}};
   v.set_spool(0.6);
   Oil oil{OilParams{}};
-  const auto light = v.Flows(oil, LpmToM3s(19.3), 5e5, 2e5, 0.0, 140e5);
-  const auto heavy = v.Flows(oil, LpmToM3s(19.3), 60e5, 2e5, 0.0, 140e5);
+  const auto light = v.Flows(oil, LpmToM3s(19.3), 5e5, 2e5, 0.0, 1e5, 140e5);
+  const auto heavy = v.Flows(oil, LpmToM3s(19.3), 60e5, 2e5, 0.0, 1e5, 140e5);
   EXPECT_NEAR(light.q_pump_used_m3_s, heavy.q_pump_used_m3_s, 1e-9);
+  EXPECT_NEAR(heavy.supply_pressure_pa - light.supply_pressure_pa, 55e5, 1.0);  // p_P follows p_LS
+  EXPECT_DOUBLE_EQ(heavy.p_ls_pa, 60e5);
   EXPECT_GT(light.q_a_m3_s, 0.0);  // extend feeds chamber A
   EXPECT_LT(light.q_b_m3_s, 0.0);  // and drains B
 }
@@ -58,9 +62,35 @@ TEST(EhpvTest, MeteredFlowIsLimitedByThePumpFlow) {
   Ehpv v{EhpvParams{}};
   v.set_spool(-1.0);
   Oil oil{OilParams{}};
-  const auto f = v.Flows(oil, LpmToM3s(5.0), 2e5, 5e5, 0.0, 140e5);
+  const auto f = v.Flows(oil, LpmToM3s(5.0), 2e5, 5e5, 0.0, 1e5, 140e5);
   EXPECT_NEAR(f.q_pump_used_m3_s, LpmToM3s(5.0), 1e-12);
   EXPECT_GT(f.q_b_m3_s, 0.0);  // retract feeds chamber B
+}
+
+// Near the relief the margin is no longer available: an uncompensated section then meters
+// less under load (the load-dependent flow of SYSTEM.md 4), a compensated one the same.
+TEST(EhpvTest, UncompensatedFlowFallsWhenTheLoadLeavesNoMarginBelowTheRelief) {
+  Oil oil{OilParams{}};
+  Ehpv v{EhpvParams{}};
+  v.set_spool(0.6);
+  const auto light = v.Flows(oil, LpmToM3s(19.3), 20e5, 2e5, 0.0, 1e5, 140e5);
+  const auto heavy = v.Flows(oil, LpmToM3s(19.3), 137e5, 2e5, 0.0, 1e5, 140e5);
+  EXPECT_LT(heavy.q_pump_used_m3_s, 0.7 * light.q_pump_used_m3_s);
+  EXPECT_NEAR(heavy.supply_pressure_pa, 140e5, 1.0);
+}
+
+TEST(EhpvTest, CompensatedSectionMetersAtItsOwnDrop) {
+  Oil oil{OilParams{}};
+  EhpvParams p;
+  Ehpv unc{p};
+  p.compensated = true;
+  Ehpv comp{p};
+  unc.set_spool(0.6);
+  comp.set_spool(0.6);
+  const auto fu = unc.Flows(oil, LpmToM3s(19.3), 20e5, 2e5, 0.0, 1e5, 140e5);
+  const auto fc = comp.Flows(oil, LpmToM3s(19.3), 20e5, 2e5, 0.0, 1e5, 140e5);
+  const double margin = fu.supply_pressure_pa - fu.p_ls_pa;
+  EXPECT_NEAR(fc.q_pump_used_m3_s / fu.q_pump_used_m3_s, std::sqrt(p.compensator_dp_pa / margin), 1e-3);
 }
 
 TEST(EhpvTest, BlockReturnsTheSpoolToNeutral) {

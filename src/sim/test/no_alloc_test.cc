@@ -42,7 +42,7 @@ TEST(NoAllocationTest, FieldLoopAllocatesNothingOnceRunning) {
   sim::SimConfig c;
   c.ecu.controller.dead_time_enabled = true;
   c.ecu.controller.static_friction_enabled = true;
-  c.ecu.controller.low_pass_enabled = true;
+  c.ecu.controller.low_pass = control::LowPass::kMeasured;
   c.load.kind = sim::LoadKind::kField;
   c.field.enabled = true;
   c.field.speed_kmh = 5.5;

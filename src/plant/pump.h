@@ -1,0 +1,64 @@
+// Supply side of the steering circuit (SYSTEM.md 3): the fixed-displacement gear pump with its
+// relief valve, and the PVG 32's open-centre pump-side module (PVP) that feeds the EHPV's work
+// section and passes the surplus flow on to the hydrostatic valve. Theory: docs/plant.md.
+//
+// Gear pump
+//   Inputs : ideal flow V n [m3/s] (the scenario's pump_flow_lpm), pump pressure p_P [Pa],
+//            oil fluidity eta0/eta.
+//   Output : delivered flow  Q_P = V n - C_l (eta0/eta) (p_P - p_T),  p_T = 0   (laminar slip)
+//   The relief valve holds p_P <= relief_pressure_pa (callers clamp; flow above it goes to tank).
+// Open-centre PVP (pressure-adjustment spool, fixed pump)
+//   Inputs : delivered pump flow Q_P, load-sensing pressure p_LS (0 with the spool in neutral),
+//            pressure downstream of the bypass p_D (the hydrostatic valve's supply port).
+//   Output : pump pressure  p_P = max(p_D + p_n(Q_bp), p_LS + dp_m(Q_bp)),  capped at relief
+//            p_n(Q)  = p_n0 + k_n Q        neutral (bypass) pressure drop
+//            dp_m(Q) = dp_m0 + k_m Q       margin, rising with the bypass (surplus) flow
+//            Q_bp    = Q_P - Q_in          surplus flow passed on to the hydrostatic valve
+// Meter-in of the work section (PVB), spool edge conductance K = Cd A_in sqrt(2/rho):
+//   uncompensated: Q_in = K sqrt(p_P - p_load)  with p_P from the PVP law above, p_LS = p_load
+//                  (solved in closed form: the margin depends on Q_in through Q_bp)
+//   compensated  : Q_in = min(K sqrt(dp_c), the uncompensated flow)  (the section's own
+//                  compensator holds dp_c across the spool while the supply allows it)
+//   pump-limited : Q_in <= Q_P;  relief: p_load + dp <= relief.
+// Everything here is pure arithmetic: no state, no allocation.
+#pragma once
+
+namespace ehsteer::plant {
+
+struct PumpParams {
+  double displacement_cc_rev = 9.0;               ///< Table 1 (thesis tractor pump)
+  double leakage_m3_s_pa = 2.0e-13;               ///< C_l at the reference viscosity
+  double relief_pressure_pa = 145.0 * 98'066.5;   ///< hydrostatic valve relief, 145 kgf/cm2
+  double max_flow_lpm = 24.5;                     ///< HIL inverter-driven gear pump maximum
+  void Validate() const;
+};
+
+struct PvpParams {
+  double neutral_pressure_pa = 8.5e5;             ///< p_n0: bypass drop at zero flow, all spools neutral
+  double neutral_slope_pa_per_lpm = 7.5e5 / 140.0;  ///< k_n: rising to 16 bar at 140 L/min
+  double margin_pa = 8.5e5;                       ///< dp_m0: p_P - p_LS at zero bypass flow
+  double margin_slope_pa_per_lpm = 7.5e5 / 140.0;   ///< k_m
+  void Validate() const;
+};
+
+/// Delivered gear-pump flow [m3/s] for the ideal flow V n at pump pressure p_P (never < 0).
+double GearPumpFlow(const PumpParams& p, double ideal_m3_s, double p_pump_pa, double fluidity_ratio);
+/// Shaft speed [rpm] that gives the ideal flow V n.
+double GearPumpSpeedRpm(const PumpParams& p, double ideal_lpm);
+
+struct SupplyState {
+  double q_in_m3_s = 0.0;       ///< meter-in flow of the work section
+  double q_bypass_m3_s = 0.0;   ///< surplus passed on to the hydrostatic valve
+  double p_pump_pa = 0.0;
+  double p_ls_pa = 0.0;         ///< load-sensing pressure (0: spool in neutral, LS drained)
+  double dp_spool_pa = 0.0;     ///< drop across the meter-in edge
+};
+
+/// Solves the PVP and the work section's meter-in for one spool opening.
+/// `k_edge` = Cd A_in sqrt(2/rho) [m3/s per sqrt(Pa)] (0: spool inside its overlap),
+/// `p_load` the fed chamber's pressure, `p_down` the hydrostatic valve's supply pressure.
+SupplyState SolveOpenCentreSupply(const PvpParams& pvp, double q_pump_m3_s, double k_edge,
+                                  double p_load_pa, double p_down_pa, double relief_pa,
+                                  bool compensated, double compensator_dp_pa);
+
+}  // namespace ehsteer::plant
