@@ -52,7 +52,6 @@ void BM_FieldTest2PathTracking(benchmark::State& state) {
   c.ecu.controller.dead_time_enabled = true;
   c.ecu.controller.dead_band_enabled = true;
   c.ecu.controller.static_friction_enabled = true;
-  c.ecu.controller.low_pass_enabled = true;
   c.load.kind = sim::LoadKind::kField;
   c.field.enabled = true;
   c.field.speed_kmh = 5.5;
