@@ -29,6 +29,49 @@ TEST(CylinderTest, PressureRisesWithCompressibilityWhileStuck) {
   EXPECT_NEAR(c.state().p_a_pa, expected, 0.01 * expected);
 }
 
+// F_C = F_pr + f_p (p_A + p_B) (DATASHEETS.md 6): the same pressure difference that breaks the
+// piston away with empty chambers leaves it stuck when both chambers are pressurised.
+TEST(CylinderTest, SealFrictionGrowsWithChamberPressure) {
+  CylinderParams p;
+  p.pressure_friction_n_per_pa = 1e-5;  // 100 N per 100 bar of p_A + p_B
+  const double dp = (p.static_friction_n + 75.0) / CylinderParams{}.AnnulusArea();
+  Cylinder empty(p, kBeta, kRelief);
+  empty.mutable_state().p_a_pa = dp;
+  empty.Step(CylinderInputs{}, 1.0, kDt);
+  EXPECT_FALSE(empty.state().stuck);
+  Cylinder pressed(p, kBeta, kRelief);
+  pressed.mutable_state().p_a_pa = 50e5 + dp;  // + (600/400) x 1e-5 x ~100 bar = +150 N break-away
+  pressed.mutable_state().p_b_pa = 50e5;
+  pressed.Step(CylinderInputs{}, 1.0, kDt);
+  EXPECT_TRUE(pressed.state().stuck);
+}
+
+// Compressibility at a reversal: the fed chamber must be compressed up to the break-away
+// pressure before the piston moves, t = V dp / (beta q), so a heavier load waits longer.
+TEST(CylinderTest, ALoadedPistonWaitsForItsChamberToCompress) {
+  CylinderParams p;
+  p.pressure_friction_n_per_pa = 0.0;
+  p.internal_leakage_m3_s_pa = 0.0;  // (it would bleed 1.5 % of the flow at 30 bar)
+  auto first_motion_s = [&](double extra_static_n) {
+    Cylinder c(p, kBeta, kRelief);
+    CylinderInputs in;
+    in.q_a_m3_s = 2e-5;  // 1.2 L/min
+    in.extra_static_n = extra_static_n;
+    in.extra_coulomb_n = extra_static_n;
+    for (int i = 1; i < 100000; ++i) {
+      c.Step(in, 1.0, kDt);
+      if (c.state().velocity_m_s > 0.0) return i * kDt;
+    }
+    return -1.0;
+  };
+  const double v_a = p.dead_volume_m3 + CylinderParams{}.AnnulusArea() * 0.5 * p.stroke_m;
+  for (const double load : {0.0, 2000.0, 5000.0}) {
+    const double dp = (p.static_friction_n + load) / CylinderParams{}.AnnulusArea();
+    EXPECT_NEAR(first_motion_s(load), v_a * dp / (kBeta * 2e-5), 2 * kDt) << load;
+  }
+  EXPECT_GT(first_motion_s(5000.0), 5.0 * first_motion_s(0.0));
+}
+
 TEST(CylinderTest, StaysStuckBelowStaticFrictionAndBreaksAwayAbove) {
   CylinderParams p;
   Cylinder c(p, kBeta, kRelief);

@@ -58,6 +58,23 @@ TEST(HilSimulationTest, HalvingThePlantStepChangesTheRmsErrorByLessThanTwoPercen
   EXPECT_LT(std::fabs(coarse - fine) / fine, 0.02) << "coarse " << coarse << " fine " << fine;
 }
 
+// A prediction, not a fit (docs/plant.md, "What load and pump flow change"): the 0-2300 N orifice
+// (0.518 mm2, sized from the sine's peak piston speed) costs angle error, and most of that cost
+// is the chambers' compressibility at the reversals: with 10x stiffer oil it mostly disappears.
+TEST(HilSimulationTest, AHeavierHilLoadCostsAngleErrorMostlyThroughChamberCompressibility) {
+  auto rms = [](double orifice_mm2, double bulk_pa) {
+    auto c = Sine(14.0);
+    c.load.orifice_area_mm2 = orifice_mm2;
+    c.plant.oil.bulk_modulus_pa = bulk_pa;
+    return RmsAfter(RunSimulation(c).series, 3.0);
+  };
+  const double open = rms(0.0, 2e8), loaded = rms(0.518, 2e8);
+  const double open_stiff = rms(0.0, 2e9), loaded_stiff = rms(0.518, 2e9);
+  EXPECT_GT(loaded - open, 0.05) << "open " << open << " loaded " << loaded;
+  EXPECT_LT(loaded_stiff - open_stiff, 0.5 * (loaded - open))
+      << "stiff oil: open " << open_stiff << " loaded " << loaded_stiff;
+}
+
 TEST(HilSimulationTest, ChannelLoadsStayLowOnTheThesisNetwork) {
   const auto r = RunSimulation(Sine(3.0));
   EXPECT_GT(r.bus_load_ch2_pct, 1.0);
