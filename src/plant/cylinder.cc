@@ -46,11 +46,14 @@ void Cylinder::Step(const CylinderInputs& in, double fluidity_ratio, double dt_s
   CylinderState& s = state_;
   const double half = 0.5 * params_.stroke_m;
   // Chamber pressures (explicit in flows, using the current velocity).
-  const double v_a = params_.dead_volume_m3 + area_ * (half + s.position_m);
-  const double v_b = params_.dead_volume_m3 + area_ * (half - s.position_m);
+  if (s.position_m != stiffness_position_m_) {  // beta / V per chamber; unchanged while stuck
+    stiffness_position_m_ = s.position_m;
+    stiffness_a_ = bulk_modulus_pa_ / (params_.dead_volume_m3 + area_ * (half + s.position_m));
+    stiffness_b_ = bulk_modulus_pa_ / (params_.dead_volume_m3 + area_ * (half - s.position_m));
+  }
   const double q_leak = params_.internal_leakage_m3_s_pa * fluidity_ratio * (s.p_a_pa - s.p_b_pa);
-  s.p_a_pa += bulk_modulus_pa_ / v_a * (in.q_a_m3_s - area_ * s.velocity_m_s - q_leak) * dt_s;
-  s.p_b_pa += bulk_modulus_pa_ / v_b * (in.q_b_m3_s + area_ * s.velocity_m_s + q_leak) * dt_s;
+  s.p_a_pa += stiffness_a_ * (in.q_a_m3_s - area_ * s.velocity_m_s - q_leak) * dt_s;
+  s.p_b_pa += stiffness_b_ * (in.q_b_m3_s + area_ * s.velocity_m_s + q_leak) * dt_s;
   s.p_a_pa = Clamp(s.p_a_pa, 0.0, relief_pa_);
   s.p_b_pa = Clamp(s.p_b_pa, 0.0, relief_pa_);
 

@@ -17,6 +17,8 @@
 // Velocity-proportional forces (viscous, load) are integrated implicitly: they are stiff.
 #pragma once
 
+#include <limits>
+
 namespace ehsteer::plant {
 
 struct CylinderParams {
@@ -72,6 +74,9 @@ class Cylinder {
   CylinderParams params_;
   double area_;
   double breakaway_ratio_ = 1.0;  // F_s0 / F_c0, applied to the pressure term
+  double stiffness_position_m_ = std::numeric_limits<double>::quiet_NaN();  // of the two below
+  double stiffness_a_ = 0.0;  // beta / V_A
+  double stiffness_b_ = 0.0;
   double bulk_modulus_pa_;
   double relief_pa_;
   CylinderState state_;

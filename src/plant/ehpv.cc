@@ -63,8 +63,11 @@ EhpvFlows Ehpv::Flows(const Oil& oil, double pump_flow_m3_s, double p_a_pa, doub
   EhpvFlows f;
   const double leak_g = params_.leakage_m3_s_pa * oil.fluidity_ratio();
   const double s = std::fabs(spool_);
-  double area_in = 0.0;
-  if (s > params_.overlap_frac) area_in = params_.metering_area_mm2(s) * 1e-6;
+  if (s != area_spool_) {  // the spool often holds still between commands: look up on change
+    area_spool_ = s;
+    area_m2_ = s > params_.overlap_frac ? params_.metering_area_mm2(s) * 1e-6 : 0.0;
+  }
+  const double area_in = area_m2_;
   if (area_in <= 0.0) {
     // Neutral: work ports sealed by the overlap, LS drained; small laminar leakage to tank.
     const SupplyState sup = SolveOpenCentreSupply(params_.pvp, pump_flow_m3_s, 0.0, 0.0, p_down_pa,

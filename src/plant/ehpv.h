@@ -96,6 +96,8 @@ class Ehpv {
   mutable int cd_generation_ = -1;  // Cd cached per oil temperature
   mutable double cd_ = 0.0;
   mutable double k_per_area_ = 0.0;  // Cd sqrt(2/rho)
+  mutable double area_spool_ = -1.0;  // |spool| of the cached meter-in area
+  mutable double area_m2_ = 0.0;
 };
 
 }  // namespace ehsteer::plant

@@ -23,6 +23,9 @@
 // Everything here is pure arithmetic: no state, no allocation.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+
 namespace ehsteer::plant {
 
 struct PumpParams {
@@ -41,8 +44,6 @@ struct PvpParams {
   void Validate() const;
 };
 
-/// Delivered gear-pump flow [m3/s] for the ideal flow V n at pump pressure p_P (never < 0).
-double GearPumpFlow(const PumpParams& p, double ideal_m3_s, double p_pump_pa, double fluidity_ratio);
 /// Shaft speed [rpm] that gives the ideal flow V n.
 double GearPumpSpeedRpm(const PumpParams& p, double ideal_lpm);
 
@@ -54,11 +55,84 @@ struct SupplyState {
   double dp_spool_pa = 0.0;     ///< drop across the meter-in edge
 };
 
+/// Delivered gear-pump flow [m3/s] for the ideal flow V n at pump pressure p_P (never < 0).
+inline double GearPumpFlow(const PumpParams& p, double ideal_m3_s, double p_pump_pa, double fluidity_ratio) {
+  return std::max(0.0, ideal_m3_s - p.leakage_m3_s_pa * fluidity_ratio * std::max(0.0, p_pump_pa));
+}
+
+namespace pump_detail {
+
+// The flow Q that satisfies Q = K sqrt(c + k (Qp - Q)) (0 if the bracket is <= 0 at Q = 0):
+// Q^2 + K^2 k Q - K^2 (c + k Qp) = 0, positive root in the cancellation-free form.
+inline double EdgeFixedPoint(double k_edge, double c_pa, double k_pa_s_m3, double q_pump) {
+  const double rhs = c_pa + k_pa_s_m3 * q_pump;
+  if (!(rhs > 0.0) || !(k_edge > 0.0)) return 0.0;
+  const double a = k_edge * k_edge;
+  const double b = a * k_pa_s_m3;
+  return 2.0 * a * rhs / (b + std::sqrt(b * b + 4.0 * a * rhs));
+}
+
+}  // namespace pump_detail
+
 /// Solves the PVP and the work section's meter-in for one spool opening.
 /// `k_edge` = Cd A_in sqrt(2/rho) [m3/s per sqrt(Pa)] (0: spool inside its overlap),
 /// `p_load` the fed chamber's pressure, `p_down` the hydrostatic valve's supply pressure.
-SupplyState SolveOpenCentreSupply(const PvpParams& pvp, double q_pump_m3_s, double k_edge,
-                                  double p_load_pa, double p_down_pa, double relief_pa,
-                                  bool compensated, double compensator_dp_pa);
+/// Inline: it runs every plant step.
+inline SupplyState SolveOpenCentreSupply(const PvpParams& pvp, double q_pump_m3_s, double k_edge,
+                                         double p_load_pa, double p_down_pa, double relief_pa,
+                                         bool compensated, double compensator_dp_pa) {
+  constexpr double kLpmPerM3s = 60'000.0;
+  const double k_n = pvp.neutral_slope_pa_per_lpm * kLpmPerM3s;  // Pa per m3/s
+  const double k_m = pvp.margin_slope_pa_per_lpm * kLpmPerM3s;
+  const double qp = std::max(0.0, q_pump_m3_s);
+  auto pvp_pressure = [&](double q_bp, double p_ls) {
+    return std::min(relief_pa, std::max(p_down_pa + pvp.neutral_pressure_pa + k_n * q_bp,
+                                         p_ls + pvp.margin_pa + k_m * q_bp));
+  };
+  SupplyState s;
+  if (!(k_edge > 0.0)) {  // spool in neutral: LS drained to tank, all the flow passes on
+    s.q_bypass_m3_s = qp;
+    s.p_pump_pa = pvp_pressure(qp, 0.0);
+    return s;
+  }
+  // Uncompensated edge: the larger of the two branches of the max() in the PVP law. The neutral
+  // branch's fixed point is the larger only if its drop exceeds the LS branch's at q_ls (both
+  // edge laws fall with Q): usually p_load > p_D and it is skipped (one square root per step).
+  const double q_ls = pump_detail::EdgeFixedPoint(k_edge, pvp.margin_pa, k_m, qp);
+  const double c_neutral = p_down_pa + pvp.neutral_pressure_pa - p_load_pa;
+  double q = q_ls;
+  double dp = pvp.margin_pa + k_m * (qp - q_ls);  // the drop at the fixed point: no division
+  if (c_neutral + k_n * (qp - q_ls) > dp) {
+    const double q_n = pump_detail::EdgeFixedPoint(k_edge, c_neutral, k_n, qp);
+    if (q_n > q) {
+      q = q_n;
+      dp = c_neutral + k_n * (qp - q_n);
+    }
+  }
+  if (q > qp) {  // pump-limited: the bypass has closed, the spool sets the pump pressure
+    q = qp;
+    dp = (qp / k_edge) * (qp / k_edge);
+  }
+  if (p_load_pa + dp > relief_pa) {
+    dp = std::max(0.0, relief_pa - p_load_pa);
+    q = k_edge * std::sqrt(dp);
+  }
+  s.p_ls_pa = p_load_pa;
+  if (compensated) {
+    const double q_c = k_edge * std::sqrt(compensator_dp_pa);
+    if (q_c < q) {  // the section's compensator throttles the surplus pressure away
+      s.q_in_m3_s = q_c;
+      s.q_bypass_m3_s = qp - q_c;
+      s.dp_spool_pa = compensator_dp_pa;
+      s.p_pump_pa = pvp_pressure(s.q_bypass_m3_s, p_load_pa);
+      return s;
+    }
+  }
+  s.q_in_m3_s = q;
+  s.q_bypass_m3_s = qp - q;
+  s.dp_spool_pa = dp;
+  s.p_pump_pa = std::min(relief_pa, p_load_pa + dp);
+  return s;
+}
 
 }  // namespace ehsteer::plant

@@ -37,10 +37,12 @@ const SteeringPlantOutputs& SteeringPlant::Step(const SteeringPlantInputs& in, T
     oil_.SetTemperature(Clamp(in.oil_temperature_c, -30.0, 120.0));
   }
   const double relief = params_.pump.relief_pressure_pa;
-  const double q_ideal =
-      LpmToM3s(Clamp(std::isfinite(in.pump_flow_lpm) ? in.pump_flow_lpm : 0.0, 0.0,
-                     params_.pump.max_flow_lpm));
-  const double q_pump = GearPumpFlow(params_.pump, q_ideal, out_.p_pump_pa, oil_.fluidity_ratio());
+  if (in.pump_flow_lpm != pump_flow_lpm_) {  // a scenario input: usually constant
+    pump_flow_lpm_ = in.pump_flow_lpm;
+    q_ideal_m3_s_ = LpmToM3s(Clamp(std::isfinite(in.pump_flow_lpm) ? in.pump_flow_lpm : 0.0, 0.0,
+                                   params_.pump.max_flow_lpm));
+  }
+  const double q_pump = GearPumpFlow(params_.pump, q_ideal_m3_s_, out_.p_pump_pa, oil_.fluidity_ratio());
   const CylinderState& cs = cylinder_.state();
 
   ehpv_.Step(in.ehpv_command, in.ehpv_block || !in.automatic_mode, now, dt_s);
@@ -64,7 +66,10 @@ const SteeringPlantOutputs& SteeringPlant::Step(const SteeringPlantInputs& in, T
   const CylinderState& s = cylinder_.state();
   out_.new_sample = sensor_.Step(s.position_m, now);
   out_.measured_angle_deg = sensor_.measured_deg();
-  out_.angle_deg = StrokeToAngleDeg(params_.geometry, s.position_m);
+  if (s.position_m != angle_position_m_) {  // a stuck cylinder keeps its angle: no asin
+    angle_position_m_ = s.position_m;
+    out_.angle_deg = StrokeToAngleDeg(params_.geometry, s.position_m);
+  }
   out_.stroke_m = s.position_m;
   out_.velocity_m_s = s.velocity_m_s;
   out_.p_a_pa = s.p_a_pa;

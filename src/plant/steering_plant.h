@@ -16,6 +16,8 @@
 // Step does no I/O and allocates nothing.
 #pragma once
 
+#include <limits>
+
 #include "common/time.h"
 #include "plant/cylinder.h"
 #include "plant/ehpv.h"
@@ -95,6 +97,9 @@ class SteeringPlant {
   WheelAngleSensor sensor_;
   SteeringPlantOutputs out_;
   double hydrostatic_supply_pa_ = 0.0;  // last step's, the PVP's downstream pressure
+  double pump_flow_lpm_ = -1.0;         // input of the cached ideal flow
+  double q_ideal_m3_s_ = 0.0;
+  double angle_position_m_ = std::numeric_limits<double>::quiet_NaN();  // of out_.angle_deg
 };
 
 }  // namespace ehsteer::plant

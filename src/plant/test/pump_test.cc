@@ -47,6 +47,19 @@ TEST(PumpTest, UncompensatedSectionSeesTheMarginThatRisesWithTheBypassFlow) {
   EXPECT_LT(low.q_in_m3_s, s.q_in_m3_s);
 }
 
+// A load below the orbitrol's supply pressure: the bypass to the orbitrol, not the margin, sets
+// the pump pressure (the neutral branch of the max()).
+TEST(PumpTest, ALightLoadSeesTheDownstreamPressurePlusTheNeutralDrop) {
+  PvpParams pvp;
+  const double p_down = 5e5, p_load = 1e5;
+  const auto s = SolveOpenCentreSupply(pvp, LpmToM3s(19.3), kEdge, p_load, p_down, kRelief, false, 7.3e5);
+  const double q_bp_lpm = M3sToLpm(s.q_bypass_m3_s);
+  const double p_neutral = p_down + pvp.neutral_pressure_pa + pvp.neutral_slope_pa_per_lpm * q_bp_lpm;
+  EXPECT_NEAR(s.p_pump_pa, p_neutral, 1.0);
+  EXPECT_GT(s.p_pump_pa - p_load, pvp.margin_pa + pvp.margin_slope_pa_per_lpm * q_bp_lpm);
+  EXPECT_NEAR(s.q_in_m3_s, kEdge * std::sqrt(p_neutral - p_load), 1e-12);
+}
+
 TEST(PumpTest, MeterInIsLimitedByThePumpFlowAndTheBypassCloses) {
   PvpParams pvp;
   const auto s = SolveOpenCentreSupply(pvp, LpmToM3s(2.0), kEdge, 20e5, 1e5, kRelief, false, 7.3e5);
