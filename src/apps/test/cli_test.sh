@@ -29,6 +29,8 @@ check "unknown enum value exits 2" "[ $rc -eq 2 ] && grep -q square $out/err"
 "$EHSTEER" identify valve --flow-lpm 19.3 --out "$out" --json > "$out/valve.json"; rc=$?
 check "identify valve prints a, b, R2" "[ $rc -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$out/valve.json\")); assert 25 < d[\"a\"] < 40 and d[\"r2\"] > 0.95'"
 check "identify valve writes the curve" "[ -s $out/valve-19.3lpm.csv ] && [ -s $out/valve-19.3lpm.svg ]"
+"$EHSTEER" identify valve --flow-lpm 9.5 --load-n 2300 --out "$out" --json > "$out/valve-loaded.json"; rc=$?
+check "identify valve --load-n runs the curve under load" "[ $rc -eq 0 ] && [ -s $out/valve-9.5lpm-2300n.csv ] && python3 -c 'import json; d=json.load(open(\"$out/valve-loaded.json\")); assert d[\"load_n\"] == 2300 and d[\"flow_lpm\"] == 9.5'"
 "$EHSTEER" identify deadtime --json > "$out/dt.json"; rc=$?
 check "identify deadtime prints a dead time" "[ $rc -eq 0 ] && python3 -c 'import json; d=json.load(open(\"$out/dt.json\")); assert 0.05 < d[\"dead_time_s\"] < 0.5'"
 
