@@ -29,6 +29,7 @@ void CylinderParams::Validate() const {
   }
   RequirePositive("cylinder.stribeck_velocity_m_s", stribeck_velocity_m_s);
   RequireNonNegative("cylinder.viscous_n_s_m", viscous_n_s_m);
+  RequireInRange("cylinder.pressure_friction_n_per_pa", pressure_friction_n_per_pa, 0.0, 1e-3);
   RequireNonNegative("cylinder.internal_leakage_m3_s_pa", internal_leakage_m3_s_pa);
   RequirePositive("cylinder.end_stop_stiffness_n_m", end_stop_stiffness_n_m);
   RequireNonNegative("cylinder.end_stop_damping_n_s_m", end_stop_damping_n_s_m);
@@ -38,17 +39,21 @@ Cylinder::Cylinder(const CylinderParams& params, double bulk_modulus_pa, double 
     : params_(params), bulk_modulus_pa_(bulk_modulus_pa), relief_pa_(relief_pa) {
   params_.Validate();
   area_ = params_.AnnulusArea();
+  breakaway_ratio_ = params_.coulomb_friction_n > 0.0 ? params_.static_friction_n / params_.coulomb_friction_n : 1.0;
 }
 
 void Cylinder::Step(const CylinderInputs& in, double fluidity_ratio, double dt_s) {
   CylinderState& s = state_;
   const double half = 0.5 * params_.stroke_m;
   // Chamber pressures (explicit in flows, using the current velocity).
-  const double v_a = params_.dead_volume_m3 + area_ * (half + s.position_m);
-  const double v_b = params_.dead_volume_m3 + area_ * (half - s.position_m);
+  if (s.position_m != stiffness_position_m_) {  // beta / V per chamber; unchanged while stuck
+    stiffness_position_m_ = s.position_m;
+    stiffness_a_ = bulk_modulus_pa_ / (params_.dead_volume_m3 + area_ * (half + s.position_m));
+    stiffness_b_ = bulk_modulus_pa_ / (params_.dead_volume_m3 + area_ * (half - s.position_m));
+  }
   const double q_leak = params_.internal_leakage_m3_s_pa * fluidity_ratio * (s.p_a_pa - s.p_b_pa);
-  s.p_a_pa += bulk_modulus_pa_ / v_a * (in.q_a_m3_s - area_ * s.velocity_m_s - q_leak) * dt_s;
-  s.p_b_pa += bulk_modulus_pa_ / v_b * (in.q_b_m3_s + area_ * s.velocity_m_s + q_leak) * dt_s;
+  s.p_a_pa += stiffness_a_ * (in.q_a_m3_s - area_ * s.velocity_m_s - q_leak) * dt_s;
+  s.p_b_pa += stiffness_b_ * (in.q_b_m3_s + area_ * s.velocity_m_s + q_leak) * dt_s;
   s.p_a_pa = Clamp(s.p_a_pa, 0.0, relief_pa_);
   s.p_b_pa = Clamp(s.p_b_pa, 0.0, relief_pa_);
 
@@ -61,8 +66,10 @@ void Cylinder::Step(const CylinderInputs& in, double fluidity_ratio, double dt_s
     if (s.velocity_m_s * dir > 0.0) f_stop += params_.end_stop_damping_n_s_m * std::fabs(s.velocity_m_s);
     f_drive -= dir * f_stop;
   }
-  const double f_static = params_.static_friction_n + in.extra_static_n;
-  const double f_coulomb = params_.coulomb_friction_n + in.extra_coulomb_n;
+  // Seal friction grows with the pressure the seals are pressed by.
+  const double f_pressure = params_.pressure_friction_n_per_pa * (s.p_a_pa + s.p_b_pa);
+  const double f_static = params_.static_friction_n + in.extra_static_n + breakaway_ratio_ * f_pressure;
+  const double f_coulomb = params_.coulomb_friction_n + in.extra_coulomb_n + f_pressure;
   const double m = params_.moving_mass_kg;
   const double v = s.velocity_m_s;
   // Sticking: velocity has come to rest and the drive cannot break away.

@@ -18,6 +18,8 @@
 #include "experiments/identify.h"
 #include "experiments/runner.h"
 #include "experiments/scenario.h"
+#include "plant/geometry.h"
+#include "plant/load.h"
 
 namespace ehsteer::experiments {
 namespace {
@@ -61,13 +63,17 @@ TEST(CalibrationFitGuard, HilSineStallsStayAtTheFiguresTheComplianceWasFittedTo)
   EXPECT_LT(stall_sf, stall_db);
 }
 
-// Fitted: load.orifice_area_mm2 is searched until the run's peak load is the scenario's
-// load.peak_load_n (runner.h ResolveLoadOrifice, which stops within 3 %). This reads the search's
-// own target back: it guards that the search converges, and says nothing about the load physics.
-TEST(CalibrationFitGuard, TheOrificeSearchReachesThePeakLoadItIsGiven) {
+// Input, checked exactly: the HIL load is set as the thesis set it (SYSTEM.md 4.4): the orifice
+// law turns the sine's own peak piston speed into the scenario's load. The force the cylinder then
+// feels (spikes when it catches up after a stall) is a prediction, not checked here.
+TEST(CalibrationFitGuard, HilOrificeIsSizedFromTheSinesPeakPistonSpeed) {
   for (double peak : {1200.0, 2300.0}) {
-    const auto m = MetricsOf("hil-sine-load-" + std::to_string(static_cast<int>(peak)));
-    EXPECT_NEAR(m["peak_load_n"].get<double>(), peak, 0.03 * peak) << "the search's own 3 %";
+    Scenario s = LoadScenario(std::string(EHSTEER_SOURCE_DIR) + "/scenarios/thesis/hil-sine-load-" +
+                              std::to_string(static_cast<int>(peak)) + ".toml");
+    const double area_m2 = ResolveLoadOrifice(s) * 1e-6;
+    const double k = plant::HilLoadCoefficient(s.sim.plant.hil_load, s.sim.plant.oil.density_kg_m3, area_m2);
+    const double v_peak = s.sim.target.PeakRateDegS() / plant::AngleRateDegPerM(s.sim.plant.geometry, 0.0);
+    EXPECT_NEAR(k * v_peak * v_peak, peak, 1e-6 * peak);
   }
 }
 
