@@ -104,9 +104,20 @@ const std::vector<KeySource>& KeySources() {
       {"ehpv.hysteresis_frac", C, "rule: none recorded when chosen; the datasheet gives 1.45 % of rated (DATASHEETS.md 3, PVEDCC-TI p. 7), the twin uses 1 %"},
       {"ehpv.overlap_frac", T, "SYSTEM.md 4.2: set-points below about 35 of 250 give no motion"},
       {"ehpv.meter_out_area_ratio", C, "rule: the meter-out edge is larger, so the return does not throttle (docs/plant.md)"},
-      {"ehpv.compensator_dp_pa", C,
-       "rule: 10 bar, the margin at which the PVG 32 TI draws its flow curves (DATASHEETS.md 2, PVG32-TI pp. 95-96, [S]); "
-       "no stated margin exists (DATASHEETS.md 1)"},
+      {"ehpv.compensator_dp_pa", D,
+       "DATASHEETS.md 2 (PVG32-TI pp. 95-96, [S]): the spool flow classes are rated at about 7.3 bar across the spool; "
+       "used only with ehpv.compensated = true"},
+      {"ehpv.compensated", C,
+       "rule: uncompensated, because the thesis's list of E/H non-linearities starts with a load-dependent dead band, "
+       "which a compensated PVB is built to remove (SYSTEM.md 3; the thesis does not say which was fitted)"},
+      {"pvp.neutral_pressure_pa", D, "DATASHEETS.md 1 (PVG32-TI May 2021 p. 16, [S]): ~8.5 bar bypass drop near 0 L/min, spools neutral"},
+      {"pvp.neutral_slope_pa_per_lpm", D, "DATASHEETS.md 1 (PVG32-TI May 2021 p. 16, [S]): rising ~linearly to ~16 bar at 140 L/min"},
+      {"pvp.margin_pa", C,
+       "rule: no datasheet margin exists (DATASHEETS.md 1); the pressure-adjustment spool and spring that set the neutral "
+       "drop set the margin too, so the margin follows the neutral line (docs/plant.md, Supply)"},
+      {"pvp.margin_slope_pa_per_lpm", C,
+       "rule: the same line as pvp.neutral_slope_pa_per_lpm (the margin rises with the surplus flow through the same spool); "
+       "sensitivity in docs/plant.md"},
       {"ehpv.hydraulic_diameter_m", C, "rule: none recorded when chosen; the orifice scale of the SYSTEM.md 4.1 Cd law"},
       {"ehpv.leakage_m3_s_pa", C, "rule: none recorded when chosen; no PVB leakage figure exists (DATASHEETS.md 2)"},
       {"cylinder.piston_diameter_m", T, "SYSTEM.md 2: piston 60 mm"},
@@ -120,6 +131,9 @@ const std::vector<KeySource>& KeySources() {
       {"cylinder.coulomb_friction_n", C, "rule: none recorded when chosen; no measured seal coefficients exist (DATASHEETS.md 6)"},
       {"cylinder.stribeck_velocity_m_s", C, "rule: none recorded when chosen; the Stribeck shape of SYSTEM.md 4.4 over a few mm/s"},
       {"cylinder.viscous_n_s_m", C, "rule: none recorded when chosen; the viscous rise of SYSTEM.md 4.4"},
+      {"cylinder.pressure_friction_n_per_pa", C,
+       "rule: 1e-6 N/Pa, the Wolfram PressureDependentFriction library default (DATASHEETS.md 6): no measured seal "
+       "coefficient exists; docs/plant.md shows the results barely depend on it"},
       {"cylinder.internal_leakage_m3_s_pa", C, "rule: none recorded when chosen; a tight piston seal; no datasheet figure (DATASHEETS.md 6)"},
       {"oil.temperature_c", C, "rule: the 40 C reference of VG 46, at which the valve fit is taken (the thesis gives none)"},
       {"oil.density_kg_m3", C, "rule: ISO VG 46 mineral oil, typical 870 kg/m3"},
@@ -131,6 +145,8 @@ const std::vector<KeySource>& KeySources() {
       {"oil.cd_k1", C, "rule: none recorded when chosen; laminar term of the SYSTEM.md 4.1 Cd law"},
       {"oil.cd_k2", C, "rule: turbulent limit Cd -> 1/sqrt(2) of the SYSTEM.md 4.1 Cd law"},
       {"oil.dp_laminar_pa", C, "rule (numerics): keeps the orifice conductance finite near dp = 0 (docs/plant.md, Integration)"},
+      {"pump.displacement_cc_rev", T, "SYSTEM.md 2: gear pump 9.0 cc/rev"},
+      {"pump.leakage_m3_s_pa", D, "DATASHEETS.md 5 (AZPF, RE 10089 pp. 9, 18, [S]): ~2e-13 m3/(s Pa) for a new 8-9 cm3/rev gear pump ([D])"},
       {"pump.relief_pressure_pa", T, "SYSTEM.md 2: hydrostatic valve relief 145-150 kgf/cm2 (the lower end)"},
       {"pump.max_flow_lpm", T, "SYSTEM.md 2: the HIL pump's inverter, max 24.5 L/min"},
       {"geometry.arm_length_m", C,
