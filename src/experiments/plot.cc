@@ -1,7 +1,10 @@
 #include "experiments/plot.h"
 
 #include <fmt/format.h>
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -9,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -41,12 +45,12 @@ std::string TerminalLine(const std::string& output_path, int width_px, int heigh
   const std::string ext = Lower(fs::path(output_path).extension().string());
   if (ext == ".svg") {
     return fmt::format(
-        "set terminal svg size {},{} dynamic noenhanced font \"Sans,11\" background rgb \"white\"",
+        "set terminal svg size {},{} dynamic noenhanced font 'Sans,11' background rgb 'white'",
         width_px, height_px);
   }
   if (ext == ".png") {
     return fmt::format(
-        "set terminal pngcairo size {},{} noenhanced font \"Sans,10\" background rgb \"white\"",
+        "set terminal pngcairo size {},{} noenhanced font 'Sans,10' background rgb 'white'",
         width_px, height_px);
   }
   ThrowConfigError("output_path", output_path, "extension must be .svg or .png");
@@ -65,9 +69,10 @@ void RequireColumn(std::string_view field, int column) {
 }
 
 void RequireStyle(std::string_view field, const std::string& style) {
-  if (style.empty() || style.find_first_of(";\n\r") != std::string::npos) {
+  if (style.empty() || style.find_first_of(";\n\r`\"@$") != std::string::npos) {
     ThrowConfigError(field, GnuplotString(style),
-                     "must be a non-empty gnuplot `with` clause without ';' or line breaks");
+                     "must be a non-empty gnuplot `with` clause without ';', line breaks, "
+                     "backquotes, double quotes, '@' or '$'");
   }
 }
 
@@ -101,6 +106,46 @@ void WriteScript(const std::string& script_path, const std::string& script) {
   if (!out) throw std::runtime_error(fmt::format("cannot write gnuplot script '{}'", script_path));
 }
 
+// Runs `gnuplot <script_path>` directly (no shell: nothing in the path is interpreted), with
+// its stdout and stderr collected; returns the exit status (-1 when it did not exit normally).
+int RunGnuplot(const std::string& script_path, std::string& messages) {
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::runtime_error("cannot create a pipe for gnuplot");
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
+  posix_spawn_file_actions_addclose(&actions, fds[0]);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  std::string program(kGnuplotCommand);
+  std::string script = script_path;
+  char* argv[] = {program.data(), script.data(), nullptr};
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, program.c_str(), &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(fds[1]);
+  if (rc != 0) {
+    ::close(fds[0]);
+    messages = std::strerror(rc);
+    return -1;
+  }
+  std::array<char, 512> buffer{};
+  for (;;) {
+    const ssize_t n = ::read(fds[0], buffer.data(), buffer.size());
+    if (n > 0) {
+      messages.append(buffer.data(), static_cast<std::size_t>(n));
+    } else if (n == 0 || errno != EINTR) {
+      break;
+    }
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 // Writes <output>.gp, runs gnuplot on it, and checks the image appeared.
 void RenderScript(const std::string& output_path, const std::string& script) {
   const fs::path parent = fs::absolute(output_path).parent_path();
@@ -109,18 +154,9 @@ void RenderScript(const std::string& output_path, const std::string& script) {
   const std::string script_path = output_path + ".gp";
   WriteScript(script_path, script);
 
-  const std::string command = fmt::format("{} {} 2>&1", kGnuplotCommand, ShellQuote(script_path));
-  std::FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    throw std::runtime_error(fmt::format("cannot start plot command `{}`", command));
-  }
+  const std::string command = fmt::format("{} {}", kGnuplotCommand, ShellQuote(script_path));
   std::string messages;
-  std::array<char, 512> buffer{};
-  while (std::fgets(buffer.data(), static_cast<int>(buffer.size()), pipe) != nullptr) {
-    messages += buffer.data();
-  }
-  const int status = pclose(pipe);
-  const int exit_status = (status != -1 && WIFEXITED(status)) ? WEXITSTATUS(status) : -1;
+  const int exit_status = RunGnuplot(script_path, messages);
   if (exit_status != 0) {
     // A half-written image would pass for a result; the script stays for debugging.
     fs::remove(output_path, ignored);
@@ -143,34 +179,33 @@ std::string Header(const std::string& output_path) {
 }  // namespace
 
 std::string GnuplotString(std::string_view text) {
-  std::string quoted = "\"";
+  // Single quotes: gnuplot expands neither backquotes (command substitution) nor backslash
+  // escapes inside them; the only special character is the quote itself, written twice.
+  std::string quoted = "'";
   for (const char c : text) {
-    switch (c) {
-      case '\\':
-        quoted += "\\\\";
-        break;
-      case '"':
-        quoted += "\\\"";
-        break;
-      case '\n':
-        quoted += "\\n";
-        break;
-      case '\r':
-        break;
-      case '\t':
-        quoted += ' ';
-        break;
-      default:
-        quoted += c;
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\'') {
+      quoted += "''";
+    } else if (u < 0x20 || u == 0x7F) {
+      if (c != '\r') quoted += ' ';  // a line break would end the command
+    } else {
+      quoted += c;
     }
   }
-  return quoted + "\"";
+  return quoted + "'";
 }
 
 bool GnuplotAvailable() {
-  const std::string command =
-      fmt::format("command -v {} >/dev/null 2>&1", ShellQuote(std::string(kGnuplotCommand)));
-  return std::system(command.c_str()) == 0;
+  const char* path = std::getenv("PATH");
+  std::string_view dirs = path != nullptr ? path : "/usr/bin:/bin";
+  while (true) {
+    const std::size_t colon = dirs.find(':');
+    const fs::path dir(dirs.substr(0, colon));
+    const fs::path candidate = (dir.empty() ? fs::path(".") : dir) / kGnuplotCommand;
+    if (::access(candidate.c_str(), X_OK) == 0 && fs::is_regular_file(candidate)) return true;
+    if (colon == std::string_view::npos) return false;
+    dirs.remove_prefix(colon + 1);
+  }
 }
 
 std::string BuildPlotScript(const PlotSpec& spec) {
@@ -203,7 +238,7 @@ std::string BuildPlotScript(const PlotSpec& spec) {
   std::string s = Header(spec.output_path);
   s += TerminalLine(spec.output_path, spec.width_px, spec.height_px_per_panel * panel_count) + "\n";
   s += SetOutputLine(spec.output_path) + "\n";
-  s += "set datafile separator \",\"\n";
+  s += "set datafile separator ','\n";
   s += "set grid\n";
   s += "set key outside top center horizontal samplen 2\n";       // never over the data
   s += "set offsets graph 0, graph 0, graph 0.05, graph 0.05\n";  // lines clear of the frame
@@ -223,7 +258,7 @@ std::string BuildPlotScript(const PlotSpec& spec) {
     if (panel_y2) {
       s += "set ytics nomirror\nset y2tics\nset y2label " + GnuplotString(panel.y2label) + "\n";
     } else {
-      s += "set ytics mirror\nunset y2tics\nset y2label \"\"\n";
+      s += "set ytics mirror\nunset y2tics\nset y2label ''\n";
     }
     s += "plot ";
     for (std::size_t l = 0; l < panel.lines.size(); ++l) {
@@ -259,7 +294,7 @@ std::string BuildXYScript(const XYPlotSpec& spec) {
   std::string s = Header(spec.output_path);
   s += TerminalLine(spec.output_path, spec.width_px, spec.height_px) + "\n";
   s += SetOutputLine(spec.output_path) + "\n";
-  s += "set datafile separator \",\"\n";
+  s += "set datafile separator ','\n";
   s += "set grid\n";
   s += "set key outside top center horizontal samplen 2\n";
   s += "set size ratio -1\n";  // one metre is as long on x as on y
@@ -330,7 +365,7 @@ std::string BuildBarChartScript(const std::string& title, const std::string& yla
   s += "set grid ytics\n";
   s += "set key outside top center horizontal\n";
   s += "set xzeroaxis\n";
-  s += "set datafile missing \"?\"\n";
+  s += "set datafile missing '?'\n";
   if (hi > lo) {
     // Bars grow from zero, so zero is always in range.
     s +=
@@ -344,11 +379,7 @@ std::string BuildBarChartScript(const std::string& title, const std::string& yla
   // Data block: a quoted label, then one column per series; '?' marks a missing value.
   s += "$bars << EOD\n";
   for (std::size_t i = 0; i < labels.size(); ++i) {
-    std::string label = labels[i];
-    std::replace(label.begin(), label.end(), '"', '\'');
-    std::replace(label.begin(), label.end(), '\n', ' ');
-    std::replace(label.begin(), label.end(), '\r', ' ');
-    s += "\"" + label + "\"";
+    s += GnuplotString(labels[i]);  // one line, single-quoted: never ends the block
     for (std::size_t j = 0; j < values[i].size(); ++j) {
       const double v = values[i][j];
       s += std::isfinite(v) ? fmt::format(" {}", v) : std::string(" ?");

@@ -13,9 +13,13 @@
 //                   the data is embedded in the script, no CSV needed.
 //
 // Text (titles, labels, legends) is drawn literally: gnuplot's enhanced-text markup is off, so
-// "p_A" keeps its underscore, and quotes and backslashes are escaped. Line::style is passed to
-// gnuplot's `with` clause verbatim (e.g. "lines lw 2", "points pt 7"), so it must not hold ';' or
-// a line break.
+// "p_A" keeps its underscore. Nothing user-given can run a command: every text and path goes
+// into the script as a single-quoted gnuplot string (GnuplotString), in which gnuplot expands
+// neither backquotes nor escapes, with ' doubled and control characters (line breaks, terminal
+// escapes) blanked; paths are made absolute, so a name starting with '<' or '|' (gnuplot's pipes)
+// cannot occur; gnuplot is started without a shell. Line::style is passed to gnuplot's `with`
+// clause verbatim (e.g. "lines lw 2", "points pt 7"), so it must not hold ';', a line break, a
+// backquote, a double quote, '@' or '$' (ConfigError).
 //
 // Errors: a bad spec throws ConfigError naming the field and value. If gnuplot is missing or
 // fails, RenderPlot/PlotXY/RenderBarChart throw std::runtime_error naming the command, its exit
@@ -100,7 +104,7 @@ std::string BuildBarChartScript(const std::string& title, const std::string& yla
                                 const std::string& output_path,
                                 const std::vector<std::vector<double>>& errors = {});
 
-/// A gnuplot double-quoted string literal holding `text` literally.
+/// A gnuplot single-quoted string literal holding `text` literally (control characters blanked).
 std::string GnuplotString(std::string_view text);
 
 /// True if kGnuplotCommand can be found on PATH.

@@ -342,7 +342,7 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
       xy.xlabel = "east (m)";
       xy.ylabel = "north (m)";
       xy.output_path = base + "-overhead.svg";
-      if (has_path) xy.lines.push_back({"path", 2, 3, "lines lw 3 lc rgb \"#bbbbbb\"", path_csv});
+      if (has_path) xy.lines.push_back({"path", 2, 3, "lines lw 3 lc rgb '#bbbbbb'", path_csv});
       for (int i = 0; i < reps; ++i) {
         xy.lines.push_back({fmt::format("driven, repetition {}", i + 1), 15, 16, "lines", RepCsvPath(base, i)});
       }

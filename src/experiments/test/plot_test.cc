@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "common/error.h"
 
 namespace ehsteer::experiments {
@@ -117,8 +119,8 @@ TEST_F(PlotTest, BarChartWithErrorsDrawsWhiskersFromValueErrorPairs) {
                                                  {{1.0, 2.0}, {3.0, std::nan("")}}, "/tmp/x.svg",
                                                  {{0.1, 0.2}, {0.3, 0.4}});
   EXPECT_NE(script.find("set style histogram errorbars"), std::string::npos) << script;
-  EXPECT_NE(script.find("\"a\" 1 0.1 2 0.2\n"), std::string::npos) << script;
-  EXPECT_NE(script.find("\"b\" 3 0.3 ? 0\n"), std::string::npos) << script;  // no bar, no whisker
+  EXPECT_NE(script.find("'a' 1 0.1 2 0.2\n"), std::string::npos) << script;
+  EXPECT_NE(script.find("'b' 3 0.3 ? 0\n"), std::string::npos) << script;  // no bar, no whisker
   EXPECT_NE(script.find("using 2:3:xtic(1)"), std::string::npos) << script;
   EXPECT_NE(script.find("using 4:5 title"), std::string::npos) << script;
   EXPECT_THROW(BuildBarChartScript("t", "y", {"a"}, {"s"}, {{1.0}}, "/tmp/x.svg", {{0.1, 0.2}}), ConfigError);
@@ -150,7 +152,7 @@ TEST_F(PlotTest, ScriptEscapesQuotesInTitles) {
   PlotSpec spec = TwoPanelSpec("escaped.svg");
   spec.panels[0].title = R"(say "hi")";
   const std::string script = BuildPlotScript(spec);
-  EXPECT_NE(script.find(R"(set title "say \"hi\"")"), std::string::npos) << script;
+  EXPECT_NE(script.find(R"(set title 'say "hi"')"), std::string::npos) << script;
 }
 
 TEST_F(PlotTest, RejectsUnknownImageExtension) {
@@ -181,8 +183,66 @@ TEST_F(PlotTest, BarChartRejectsValuesNotMatchingSeries) {
                ConfigError);
 }
 
-TEST(GnuplotStringTest, EscapesBackslashQuoteAndNewline) {
-  EXPECT_EQ(GnuplotString("a\"b\\c\nd"), R"("a\"b\\c\nd")");
+TEST(GnuplotStringTest, IsSingleQuotedWithQuotesDoubledAndControlCharactersBlanked) {
+  // Single-quoted gnuplot strings expand nothing: no backquotes, no backslash escapes.
+  EXPECT_EQ(GnuplotString("it's a\"b\\c\nd\te\x1b[31m"), "'it''s a\"b\\c d e [31m'");
+  EXPECT_EQ(GnuplotString("a`id`b"), "'a`id`b'");
+}
+
+// Hostile text in every field that reaches a script: none of it may run a command. Each payload
+// would create `marker` if gnuplot (or a shell) evaluated it.
+TEST_F(PlotTest, HostileTextInNamesTitlesLabelsAndPathsRunsNothing) {
+  EHSTEER_REQUIRE_GNUPLOT();
+  const fs::path marker = dir_ / "PWNED";
+  const std::string touch = "touch " + marker.string();
+  const std::vector<std::string> payloads = {
+      "a`" + touch + "`b",
+      "x\" system(\"" + touch + "\") \"",
+      "x' . system('" + touch + "') . '",
+      "x\nsystem \"" + touch + "\"\n",
+      "x'\n!" + touch + "\n'",
+      "@" + touch,
+      "$(" + touch + ")",
+  };
+  for (std::size_t i = 0; i < payloads.size(); ++i) {
+    const std::string& bad = payloads[i];
+    SCOPED_TRACE(bad);
+    // A folder whose name is itself hostile holds the CSV copy and the images.
+    const fs::path folder = dir_ / fmt::format("run{}{}", i, "`touch PWNED`'$(touch PWNED)");
+    fs::create_directories(folder);
+    const fs::path csv = folder / "in`id`.csv";
+    fs::copy_file(csv_, csv);
+
+    PlotSpec spec = TwoPanelSpec("unused.svg");
+    spec.csv_path = csv.string();
+    spec.title = bad;
+    spec.xlabel = bad;
+    for (PlotPanel& panel : spec.panels) {
+      panel.title = bad;
+      panel.ylabel = bad;
+      panel.y2label = bad;
+      for (Line& line : panel.lines) line.column_label = bad;
+    }
+    spec.output_path = (folder / "plot.svg").string();
+    EXPECT_NO_THROW(RenderPlot(spec));
+
+    XYPlotSpec xy;
+    xy.csv_path = csv.string();
+    xy.title = bad;
+    xy.xlabel = bad;
+    xy.ylabel = bad;
+    xy.lines = {XYLine{bad, 5, 6}};
+    xy.output_path = (folder / "xy.svg").string();
+    EXPECT_NO_THROW(PlotXY(xy));
+
+    const std::string bars = (folder / "bars.svg").string();
+    EXPECT_NO_THROW(RenderBarChart(bad, bad, {bad, "EOD", bad + "\nEOD"}, {bad, bad},
+                                   {{1.0, 2.0}, {3.0, 4.0}, {5.0, 6.0}}, bars));
+    EXPECT_FALSE(fs::exists(marker)) << "payload " << i << " ran a command";
+    fs::remove(marker);
+    EXPECT_FALSE(fs::exists(fs::current_path() / "PWNED")) << "payload " << i << " ran a command";
+    EXPECT_NE(ReadFile(spec.output_path).find("<svg"), std::string::npos);
+  }
 }
 
 }  // namespace
