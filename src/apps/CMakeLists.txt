@@ -7,6 +7,12 @@ add_test(NAME cli_tests
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test/cli_test.sh
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 
+# Bad input as an attacker gives it: clear errors, no crash, hang or escape from --out.
+add_test(NAME bad_input_tests
+  COMMAND ${CMAKE_COMMAND} -E env EHSTEER=$<TARGET_FILE:ehsteer>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/test/bad_input_test.sh
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
 # `ehsteer can decode|replay` and `run --can-log/--pcap` (can_commands.h).
 target_sources(ehsteer PRIVATE can_commands.cc)
 add_test(NAME can_cli_tests
