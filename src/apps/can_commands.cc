@@ -19,6 +19,7 @@
 #include "can/transport.h"
 #include "can/virtual_bus.h"
 #include "common/error.h"
+#include "common/file.h"
 
 namespace ehsteer::apps {
 namespace {
@@ -263,6 +264,8 @@ class TransportTarget final : public ReplayTarget {
 };
 
 constexpr int kVirtualDefaultBitRate = 500'000;
+/// Longest replay (s, after --speed): 30 days.
+constexpr double kMaxReplaySpanS = 30.0 * 86400.0;
 
 std::unique_ptr<ReplayTarget> OpenReplayTarget(const std::string& spec) {
   if (spec == "virtual") return std::make_unique<VirtualTarget>(kVirtualDefaultBitRate);
@@ -288,10 +291,22 @@ std::unique_ptr<ReplayTarget> OpenReplayTarget(const std::string& spec) {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-RunRecorder::RunRecorder(const std::string& can_log_path, const std::string& pcap_path)
+RunRecorder::RunRecorder(const std::string& can_log_path, const std::string& pcap_path,
+                         double epoch_s)
     : can_log_path_(can_log_path), pcap_path_(pcap_path) {
-  if (!can_log_path_.empty()) candump_ = std::make_unique<can::CandumpWriter>(can_log_path_);
-  if (!pcap_path_.empty()) pcap_ = std::make_unique<can::PcapWriter>(pcap_path_);
+  TimeNs epoch_ns = 0;
+  if (epoch_s == kNoEpoch) {
+    epoch_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                   std::chrono::system_clock::now().time_since_epoch())
+                   .count();
+  } else {
+    RequireInRange("--log-epoch", epoch_s, 0.0, 4294967295.0);
+    epoch_ns = SecondsToNs("--log-epoch", epoch_s);
+  }
+  if (!can_log_path_.empty()) {
+    candump_ = std::make_unique<can::CandumpWriter>(can_log_path_, "can", "", epoch_ns);
+  }
+  if (!pcap_path_.empty()) pcap_ = std::make_unique<can::PcapWriter>(pcap_path_, epoch_ns);
 }
 
 std::vector<can::FrameSink*> RunRecorder::Sinks() const {
@@ -324,6 +339,7 @@ std::vector<std::string> RunRecorder::Paths() const {
 }
 
 std::vector<can::CandumpRecord> ReadCaptureFile(const std::string& path) {
+  RequireRegularFile("capture file", path, kMaxCaptureFileBytes);  // not a device, FIFO, folder
   const std::uint32_t magic = MagicOf(path);
   if (IsPcapMagic(magic)) return ReadPcap(path);
   if (magic == kPcapngMagic) {
@@ -392,6 +408,18 @@ int CanReplay(const CanReplayOptions& options, std::ostream& out) {
 
   const TimeNs t0 = records.empty() ? 0 : records.front().timestamp;
   const double scale = options.fast ? 1.0 : 1.0 / options.speed;
+  // Due times are TimeNs: a log whose span (at this speed) does not fit is refused up front
+  // rather than overflowing or sleeping for centuries.
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const double due_s = ToSeconds(records[i].timestamp - t0) * scale;
+    if (!(due_s >= -kMaxReplaySpanS && due_s <= kMaxReplaySpanS)) {
+      throw ConfigError(fmt::format(
+          "{}: frame {} is {:.6g} s after the first{}: the replay would last more than {:g} s",
+          options.file, i + 1, ToSeconds(records[i].timestamp - t0),
+          options.fast ? "" : fmt::format(" ({:.6g} s at --speed {:g})", due_s, options.speed),
+          kMaxReplaySpanS));
+    }
+  }
   const auto wall_start = std::chrono::steady_clock::now();
   std::uint64_t sent = 0;
   std::uint64_t failed = 0;

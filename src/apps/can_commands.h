@@ -36,10 +36,16 @@ namespace ehsteer::apps {
 
 /// The files of `ehsteer run --can-log/--pcap`: every frame of both channels, candump
 /// interfaces can1 and can2; the pcap holds both channels in one file (pcap has no channel).
+/// Frames of both channels are in time order; a frame at simulated time t is stamped
+/// epoch + t: epoch is the wall clock when the recorder was made (the run's start), or
+/// `--log-epoch` (kNoEpoch: the clock) for files that must come out the same on every run.
 class RunRecorder {
  public:
-  /// Creates the files whose path is not empty; ConfigError naming a path that cannot be created.
-  RunRecorder(const std::string& can_log_path, const std::string& pcap_path);
+  static constexpr double kNoEpoch = -1.0;
+  /// Creates the files whose path is not empty; ConfigError naming a path that cannot be created
+  /// or an epoch_s outside [0, 4294967295] (pcap's seconds field).
+  RunRecorder(const std::string& can_log_path, const std::string& pcap_path,
+              double epoch_s = kNoEpoch);
   /// Sinks to add to SimConfig::sinks; valid while this object lives.
   std::vector<can::FrameSink*> Sinks() const;
   /// Flushes and closes the files; std::runtime_error naming a file that could not be written.

@@ -1,5 +1,6 @@
 // ehsteer: the command-line front end (README "CLI").
 //   ehsteer run FILE [--set key=value]... [--out DIR] [--json] [--can-log FILE] [--pcap FILE]
+//               [--log-epoch UNIX_S]
 //   ehsteer reproduce [--out DIR] [--scenarios DIR]
 //   ehsteer compare A.toml B.toml... [--set key=value]... [--out DIR]
 //   ehsteer identify valve --flow-lpm F [--out DIR] [--scenario FILE]
@@ -45,10 +46,10 @@ void ProgressLine(double done, double total) {
 }
 
 int CmdRun(const std::string& file, const std::vector<std::string>& sets, const std::string& out,
-           bool json, const std::string& can_log, const std::string& pcap) {
+           bool json, const std::string& can_log, const std::string& pcap, double log_epoch_s) {
   Scenario s = LoadWithSettings(file, sets);
   // Opened after the scenario is known to be good, so a bad scenario leaves no empty files.
-  ehsteer::apps::RunRecorder recorder(can_log, pcap);
+  ehsteer::apps::RunRecorder recorder(can_log, pcap, log_epoch_s);
   for (auto* sink : recorder.Sinks()) s.sim.sinks.push_back(sink);
   RunOptions ro;
   ro.out_dir = out;
@@ -168,6 +169,9 @@ int main(int argc, char** argv) {
   std::string can_log, pcap;
   run->add_option("--can-log", can_log, "record every frame of both channels as a candump log");
   run->add_option("--pcap", pcap, "record every frame of both channels as a pcap (Wireshark)");
+  double log_epoch_s = ehsteer::apps::RunRecorder::kNoEpoch;
+  run->add_option("--log-epoch", log_epoch_s,
+                  "Unix time (s) of simulated t = 0 in --can-log/--pcap (default: the wall clock at the run's start)");
 
   std::string rep_out = "out/reproduce", rep_dir = "scenarios/thesis";
   auto* rep = app.add_subcommand("reproduce", "run every thesis scenario, print a table, write a report");
@@ -243,7 +247,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*run) return CmdRun(file, sets, out, json, can_log, pcap);
+    if (*run) return CmdRun(file, sets, out, json, can_log, pcap, log_epoch_s);
     if (can_commands.Selected()) return can_commands.Run(std::cout);
     if (*rep) {
       ReproduceOptions ro;
@@ -270,7 +274,9 @@ int main(int argc, char** argv) {
     }
     if (*keys) {
       Scenario s = LoadWithSettings(file, {});
-      for (const auto& k : ListKeys(s)) std::cout << fmt::format("{:<40} {:<8} {}\n", k.key, k.type, k.value);
+      for (const auto& k : ListKeys(s)) {
+        std::cout << fmt::format("{:<40} {:<8} {:<16} {}\n", k.key, k.type, k.value, k.range);
+      }
       return 0;
     }
     if (*ecu_cmd) return ehsteer::apps::RunEcuProcess(proc, std::cout);
@@ -302,10 +308,10 @@ int main(int argc, char** argv) {
       return 0;
     }
   } catch (const ConfigError& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    std::cerr << "error: " << Printable(e.what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    std::cerr << "error: " << Printable(e.what()) << "\n";
     return 1;
   }
   return 0;

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "can/transport.h"
+#include "can/udp_bus.h"
 #include "common/error.h"
 #include "common/units.h"
 #include "ecu/realtime_loop.h"
@@ -51,6 +52,24 @@ std::ofstream OpenLog(const std::string& path, const char* header) {
   return log;
 }
 
+// " can1 rx-rejected N (not a peer) rx-malformed M can2 ..." for the UDP channels of a status line.
+std::string PortCounters(const can::CanPort& can1, const can::CanPort& can2) {
+  std::string text;
+  const std::string c1 = can::ReceiveCountersText(can1);
+  if (!c1.empty()) text += " can1 " + c1;
+  if (&can2 != &can1) {
+    const std::string c2 = can::ReceiveCountersText(can2);
+    if (!c2.empty()) text += " can2 " + c2;
+  }
+  return text;
+}
+
+// --duration: 0 (until SIGINT, or the path's end), or a finite time a TimeNs can hold.
+constexpr double kMaxProcessDurationS = 1e7;
+void CheckDuration(double duration_s) {
+  RequireInRange("--duration", duration_s, 0.0, kMaxProcessDurationS);
+}
+
 void MaybeSchedFifo(bool want, std::ostream& out) {
   if (!want) return;
   std::string why;
@@ -64,6 +83,7 @@ void MaybeSchedFifo(bool want, std::ostream& out) {
 }  // namespace
 
 int RunEcuProcess(const ProcessOptions& o, std::ostream& out) {
+  CheckDuration(o.duration_s);
   experiments::Scenario sc = experiments::LoadScenario(o.config);
   const double tau = experiments::ResolveDeadTime(sc);
   auto ch1 = Open("--can1", o.can1);
@@ -92,10 +112,10 @@ int RunEcuProcess(const ProcessOptions& o, std::ostream& out) {
     if (now >= next_status) {
       next_status += kNsPerS;
       out << fmt::format("[{:6.1f} s] {} ({}) target {:+6.2f} measured {:+6.2f} set-point {:+4d} sent {} "
-                         "malformed {} tx-fail {} max-late {:.0f} us\n",
+                         "malformed {} tx-fail {} max-late {:.0f} us{}\n",
                          ToSeconds(now - loop.start_ns()), ToString(st.state), ToString(st.fault), st.target_deg,
                          st.measured_deg, st.setpoint, st.commands_sent, st.malformed_frames, st.tx_failures,
-                         ToSeconds(loop.lateness().max_ns) * 1e6)
+                         ToSeconds(loop.lateness().max_ns) * 1e6, PortCounters(*ch1, *ch2))
           << std::flush;
     }
   }
@@ -106,6 +126,7 @@ int RunEcuProcess(const ProcessOptions& o, std::ostream& out) {
 }
 
 int RunTrackerProcess(const ProcessOptions& o, std::ostream& out) {
+  CheckDuration(o.duration_s);
   experiments::Scenario sc = experiments::LoadScenario(o.config);
   const auto& f = sc.sim.field;
   if (!f.enabled || f.path.kind == sim::PathKind::kNone) {
@@ -141,11 +162,11 @@ int RunTrackerProcess(const ProcessOptions& o, std::ostream& out) {
     if (now >= next_status) {
       next_status += kNsPerS;
       out << fmt::format("[{:6.1f} s] {} s {:7.2f} m lateral {:+.3f} m heading {:+.2f} deg target {:+6.2f} deg "
-                         "updates {} malformed {} max-late {:.0f} us\n",
+                         "updates {} malformed {} max-late {:.0f} us{}\n",
                          ToSeconds(now - loop.start_ns()),
                          st.finished ? "finished" : (st.tracking ? "tracking" : "waiting for GNSS"), st.s_m,
                          st.lateral_m, st.heading_error_rad * 180.0 / kPi, st.target_deg, st.updates,
-                         st.malformed_frames, ToSeconds(loop.lateness().max_ns) * 1e6)
+                         st.malformed_frames, ToSeconds(loop.lateness().max_ns) * 1e6, PortCounters(*ch1, *ch1))
           << std::flush;
     }
     // At the path's end keep sending "auto-steer off" for half a second, then stop.
@@ -160,6 +181,7 @@ int RunTrackerProcess(const ProcessOptions& o, std::ostream& out) {
 }
 
 int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
+  CheckDuration(o.duration_s);
   experiments::Scenario sc = experiments::LoadScenario(o.config);
   if (o.duration_s > 0) sc.sim.duration_s = o.duration_s;
   experiments::ResolveLoadOrifice(sc);
@@ -204,18 +226,18 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
     if (t >= next_status) {
       next_status += kNsPerS;
       const auto& p = rig.plant().outputs();
-      out << fmt::format("[{:6.1f} s] angle {:+6.2f} spool {:+5.2f} valve {} frames in {} out {} max-late {:.0f} us\n",
+      out << fmt::format("[{:6.1f} s] angle {:+6.2f} spool {:+5.2f} valve {} frames in {} out {} max-late {:.0f} us{}\n",
                          ToSeconds(t), p.measured_angle_deg, p.spool,
                          rig.pved().timed_out() ? "timed-out" : (rig.pved().blocked() ? "blocked" : "open"),
                          bridge1.frames_in() + bridge2.frames_in(), bridge1.frames_out() + bridge2.frames_out(),
-                         ToSeconds(loop.lateness().max_ns) * 1e6)
+                         ToSeconds(loop.lateness().max_ns) * 1e6, PortCounters(*ch1, *ch2))
           << std::flush;
     }
     t = loop.WaitNext() - loop.start_ns();
   }
   result.final_ecu_state = "(separate process)";
   std::filesystem::create_directories(o.out_dir);
-  const std::string base = (std::filesystem::path(o.out_dir) / (sc.sim.name + "-realtime")).string();
+  const std::string base = (std::filesystem::path(o.out_dir) / (experiments::OutputStem(sc.sim.name) + "-realtime")).string();
   nlohmann::json doc;
   doc["scenario"] = sc.sim.name;
   doc["file"] = sc.path;

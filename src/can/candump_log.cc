@@ -8,6 +8,7 @@
 
 #include "can/j1939.h"
 #include "common/error.h"
+#include "common/file.h"
 
 namespace ehsteer::can {
 namespace {
@@ -96,6 +97,11 @@ CandumpParseResult ParseCandumpLine(std::string_view line) {
   if (pos == if_start) return Fail("missing interface name");
   if (pos - if_start > kMaxInterfaceLength) return Fail("interface name longer than 15 chars");
   const std::string_view interface = line.substr(if_start, pos - if_start);
+  // A Linux interface name: printable ASCII without '/' (a terminal escape must not reach
+  // whoever prints the log).
+  for (const char c : interface) {
+    if (c <= ' ' || c > '~' || c == '/') return Fail("interface name holds a control, non-ASCII or '/' character");
+  }
   if (!IsBlank(at(pos))) return Fail("missing frame after the interface name");
   while (IsBlank(at(pos))) ++pos;
 
@@ -147,14 +153,20 @@ CandumpParseResult ParseCandumpLine(std::string_view line) {
 
 // ---------------------------------------------------------------------------------------------
 CandumpWriter::CandumpWriter(const std::string& path, std::string interface_prefix,
-                             std::string fixed_interface)
-    : prefix_(std::move(interface_prefix)), fixed_interface_(std::move(fixed_interface)) {
+                             std::string fixed_interface, TimeNs epoch_ns)
+    : prefix_(std::move(interface_prefix)),
+      fixed_interface_(std::move(fixed_interface)),
+      epoch_ns_(epoch_ns) {
+  if (epoch_ns < 0) ThrowConfigError("candump epoch_ns", std::to_string(epoch_ns), "must be >= 0");
   file_ = std::fopen(path.c_str(), "w");
   if (file_ == nullptr) ThrowConfigError("candump path", path, std::strerror(errno));
 }
 
 CandumpWriter::~CandumpWriter() {
-  if (file_ != nullptr) std::fclose(file_);
+  if (file_ != nullptr) {
+    order_.Drain([this](const TimeOrderBuffer::Entry& e) { WriteEntry(e); });
+    std::fclose(file_);
+  }
 }
 
 void CandumpWriter::Write(TimeNs timestamp, std::string_view interface, const Frame& frame) {
@@ -166,21 +178,28 @@ void CandumpWriter::Write(TimeNs timestamp, std::string_view interface, const Fr
 }
 
 void CandumpWriter::OnFrame(const Frame& frame, TimeNs timestamp, int channel) {
+  order_.Push(frame, timestamp, channel, [this](const TimeOrderBuffer::Entry& e) { WriteEntry(e); });
+}
+
+void CandumpWriter::WriteEntry(const TimeOrderBuffer::Entry& e) {
+  const TimeNs t = epoch_ns_ + e.timestamp;
   if (!fixed_interface_.empty()) {
-    Write(timestamp, fixed_interface_, frame);
+    Write(t, fixed_interface_, e.frame);
     return;
   }
   char name[32];
-  const auto r = fmt::format_to_n(name, sizeof(name), "{}{}", prefix_, channel);
-  Write(timestamp, std::string_view(name, std::min<std::size_t>(r.size, sizeof(name))), frame);
+  const auto r = fmt::format_to_n(name, sizeof(name), "{}{}", prefix_, e.channel);
+  Write(t, std::string_view(name, std::min<std::size_t>(r.size, sizeof(name))), e.frame);
 }
 
 void CandumpWriter::Flush() {
+  order_.Drain([this](const TimeOrderBuffer::Entry& e) { WriteEntry(e); });
   if (std::fflush(file_) != 0) ok_ = false;
 }
 
 // ---------------------------------------------------------------------------------------------
 CandumpReader::CandumpReader(const std::string& path) {
+  RequireRegularFile("candump path", path, kMaxCaptureFileBytes);
   file_ = std::fopen(path.c_str(), "r");
   if (file_ == nullptr) ThrowConfigError("candump path", path, std::strerror(errno));
 }
@@ -194,12 +213,19 @@ CandumpReader::Result CandumpReader::Next() {
     line_.clear();
     int c = 0;
     bool got_any = false;
+    bool too_long = false;
     while ((c = std::fgetc(file_)) != EOF && c != '\n') {
-      line_.push_back(static_cast<char>(c));
       got_any = true;
+      if (line_.size() < kMaxCandumpLineBytes) {
+        line_.push_back(static_cast<char>(c));
+      } else {
+        too_long = true;  // read on to the line's end, keep nothing more
+        break;
+      }
     }
     if (c == EOF && !got_any) return Result{Status::kEnd, {}, line_number_, ""};
     ++line_number_;
+    if (too_long) return Result{Status::kError, {}, line_number_, "line longer than 256 bytes"};
     const bool blank = line_.find_first_not_of(" \t\r") == std::string::npos;
     if (blank) continue;
     CandumpParseResult parsed = ParseCandumpLine(line_);

@@ -521,6 +521,7 @@ void ValidateName(const Name& name) {
                        "does not fit the NAME field of " + std::to_string(f.width) + " bits");
     }
   }
+  if (name.reserved) ThrowConfigError("name.reserved", "1", "bit 48 is reserved and must be 0");
 }
 
 std::uint64_t EncodeName(const Name& n) {

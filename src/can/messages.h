@@ -338,6 +338,12 @@ inline constexpr std::uint8_t kRequestPriority = 6;
 inline constexpr std::uint8_t kRequestDlc = 3;
 inline constexpr std::uint8_t kIndustryGroupAgricultural = 2;
 
+/// The manufacturer code in every NAME of ours. 2045-2047 are the top of the 11-bit field,
+/// which NMEA 2000 tools read as "reserved / error / not available" (no manufacturer); 2044 is
+/// the highest value they show as a code. It is not assigned to any manufacturer in the public
+/// lists we know of: a product must use the code SAE / NMEA assigned to its maker.
+inline constexpr std::uint16_t kEhsteerManufacturerCode = 2044;
+
 /// The NAME, field widths in bits in the comments. A lower encoded NAME wins a contention.
 struct Name {
   std::uint32_t identity_number = 0;    ///< 21, bits 0-20
@@ -345,9 +351,9 @@ struct Name {
   std::uint8_t ecu_instance = 0;        ///< 3, bits 32-34
   std::uint8_t function_instance = 0;   ///< 5, bits 35-39
   std::uint8_t function = 0;            ///< 8, bits 40-47
-  /// Bit 48. Sent as 1 by the project's "reserved bits are 1" rule; decoded as found so that a
-  /// foreign NAME round-trips unchanged.
-  bool reserved = true;
+  /// Bit 48, reserved: ISO 11783-5 / J1939-81 send it as 0 (ValidateName refuses 1 in a NAME
+  /// we configure); decoded as found so that a foreign NAME round-trips unchanged.
+  bool reserved = false;
   std::uint8_t device_class = 0;                             ///< 7, bits 49-55
   std::uint8_t device_class_instance = 0;                    ///< 4, bits 56-59
   std::uint8_t industry_group = kIndustryGroupAgricultural;  ///< 3, bits 60-62
@@ -356,8 +362,8 @@ struct Name {
   friend bool operator==(const Name&, const Name&) = default;
 };
 
-/// Throws ConfigError naming the first field that does not fit its width. Call it once when a
-/// node is configured; EncodeName then only CHECKs.
+/// Throws ConfigError naming the first field that does not fit its width, or a set reserved
+/// bit 48. Call it once when a node is configured; EncodeName then only CHECKs the widths.
 void ValidateName(const Name& name);
 std::uint64_t EncodeName(const Name& name);
 Name DecodeName(std::uint64_t raw);

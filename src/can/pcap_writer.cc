@@ -56,7 +56,8 @@ std::array<std::uint8_t, kPcapRecordBytes> PcapRecord(TimeNs timestamp, const Fr
   return r;
 }
 
-PcapWriter::PcapWriter(const std::string& path) {
+PcapWriter::PcapWriter(const std::string& path, TimeNs epoch_ns) : epoch_ns_(epoch_ns) {
+  if (epoch_ns < 0) ThrowConfigError("pcap epoch_ns", std::to_string(epoch_ns), "must be >= 0");
   file_ = std::fopen(path.c_str(), "wb");
   if (file_ == nullptr) ThrowConfigError("pcap path", path, std::strerror(errno));
   const auto header = PcapGlobalHeader();
@@ -64,7 +65,10 @@ PcapWriter::PcapWriter(const std::string& path) {
 }
 
 PcapWriter::~PcapWriter() {
-  if (file_ != nullptr) std::fclose(file_);
+  if (file_ != nullptr) {
+    order_.Drain([this](const TimeOrderBuffer::Entry& e) { Write(epoch_ns_ + e.timestamp, e.frame); });
+    std::fclose(file_);
+  }
 }
 
 void PcapWriter::Write(TimeNs timestamp, const Frame& frame) {
@@ -72,11 +76,13 @@ void PcapWriter::Write(TimeNs timestamp, const Frame& frame) {
   if (std::fwrite(record.data(), 1, record.size(), file_) != record.size()) ok_ = false;
 }
 
-void PcapWriter::OnFrame(const Frame& frame, TimeNs timestamp, int /*channel*/) {
-  Write(timestamp, frame);
+void PcapWriter::OnFrame(const Frame& frame, TimeNs timestamp, int channel) {
+  order_.Push(frame, timestamp, channel,
+              [this](const TimeOrderBuffer::Entry& e) { Write(epoch_ns_ + e.timestamp, e.frame); });
 }
 
 void PcapWriter::Flush() {
+  order_.Drain([this](const TimeOrderBuffer::Entry& e) { Write(epoch_ns_ + e.timestamp, e.frame); });
   if (std::fflush(file_) != 0) ok_ = false;
 }
 

@@ -18,6 +18,7 @@
 
 #include "can/frame.h"
 #include "can/frame_sink.h"
+#include "can/time_order.h"
 #include "common/time.h"
 
 namespace ehsteer::can {
@@ -32,22 +33,29 @@ std::array<std::uint8_t, kPcapGlobalHeaderBytes> PcapGlobalHeader();
 std::array<std::uint8_t, kPcapRecordBytes> PcapRecord(TimeNs timestamp, const Frame& frame);
 
 /// Writes the global header on construction and a record per frame; a FrameSink too (the
-/// channel is ignored). Write errors never throw on the frame path; they show in Ok().
+/// channel is ignored). As a sink it merges the channels in time order (TimeOrderBuffer, 20 ms of
+/// bus time held, the rest written by Flush) and writes epoch_ns + the bus time (wall-clock
+/// times, as a capture has). Write() writes at once, as given. Write errors never throw on the
+/// frame path; they show in Ok().
 class PcapWriter : public FrameSink {
  public:
   /// Throws ConfigError if the file cannot be created.
-  explicit PcapWriter(const std::string& path);
+  explicit PcapWriter(const std::string& path, TimeNs epoch_ns = 0);
   ~PcapWriter() override;
   PcapWriter(const PcapWriter&) = delete;
   PcapWriter& operator=(const PcapWriter&) = delete;
 
   void Write(TimeNs timestamp, const Frame& frame);
   void OnFrame(const Frame& frame, TimeNs timestamp, int channel) override;
+  /// Writes the frames still held, then flushes the file.
   void Flush();
   bool Ok() const { return ok_; }
+  std::uint64_t ReorderMoved() const { return order_.moved(); }
 
  private:
   std::FILE* file_ = nullptr;
+  TimeNs epoch_ns_ = 0;
+  TimeOrderBuffer order_;
   bool ok_ = true;
 };
 

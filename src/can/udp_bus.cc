@@ -285,6 +285,14 @@ bool UdpBusPort::ReadDatagram(TimeNs& read_time) {
     reading_ = false;
     return true;
   }
+  // Only a configured peer (address and port) is on the bus; any other local process that
+  // finds the port is dropped before its bytes are looked at.
+  if (!IsPeer(source)) {
+    ++stats_.unknown_source_datagrams;
+    stats_.last_unknown_source_port = ntohs(source.sin_port);
+    reading_ = false;
+    return true;
+  }
   if (static_cast<std::size_t>(n) > rx_buffer_.size()) {
     ++stats_.malformed_datagrams;
     stats_.last_malformed_reason = "datagram larger than the receive buffer";
@@ -304,6 +312,16 @@ bool UdpBusPort::ReadDatagram(TimeNs& read_time) {
   return true;
 }
 
+bool UdpBusPort::IsPeer(const sockaddr_in& source) const {
+  for (const Peer& peer : peers_) {
+    if (peer.address.sin_port == source.sin_port &&
+        peer.address.sin_addr.s_addr == source.sin_addr.s_addr) {
+      return true;
+    }
+  }
+  return false;
+}
+
 bool UdpBusPort::Receive(Frame& frame, TimeNs& timestamp) {
   for (int datagrams = 0;;) {
     if (reading_) {
@@ -318,6 +336,14 @@ bool UdpBusPort::Receive(Frame& frame, TimeNs& timestamp) {
     ++datagrams;
     if (!ReadDatagram(datagram_time_)) return false;
   }
+}
+
+std::string ReceiveCountersText(const CanPort& port) {
+  const auto* udp = dynamic_cast<const UdpBusPort*>(&port);
+  if (udp == nullptr) return "";
+  const UdpBusStats& s = udp->Stats();
+  return fmt::format("rx-rejected {} (not a peer) rx-malformed {}",
+                     s.unknown_source_datagrams + s.foreign_datagrams, s.malformed_datagrams);
 }
 
 }  // namespace ehsteer::can

@@ -22,6 +22,10 @@
 //  - Receive(frame, timestamp): next frame, false when nothing is pending. The timestamp is
 //    CLOCK_MONOTONIC ns when the datagram was read (all frames of one datagram share it). At
 //    most kMaxDatagramsPerReceive datagrams are consumed per call, so garbage cannot stall it.
+//  - Only datagrams whose source address AND port are a configured peer are read: anything else
+//    (another local process that found the port) is dropped unparsed and counted in
+//    unknown_source_datagrams (non-loopback sources in foreign_datagrams). A peer is known by
+//    its bound port, which is why every participant binds a fixed port and sends from it.
 //  - Sequence numbers from configured peers are checked; a jump is counted in sequence_gaps
 //    (lost or reordered datagrams), the frames are still delivered.
 // Configuration: only IPv4 loopback (127.0.0.0/8, or "localhost") is accepted; anything else
@@ -106,6 +110,9 @@ struct UdpBusStats {
   std::uint64_t malformed_datagrams = 0;
   std::uint64_t unsupported_frames = 0;  ///< CAN FD, remote and error entries skipped
   std::uint64_t foreign_datagrams = 0;   ///< from a non-loopback source: dropped
+  /// From a loopback address and port that is not a configured peer: dropped unread.
+  std::uint64_t unknown_source_datagrams = 0;
+  std::uint16_t last_unknown_source_port = 0;
   std::uint64_t sequence_gaps = 0;
   std::uint64_t rx_errors = 0;
   int last_errno = 0;
@@ -147,6 +154,7 @@ class UdpBusPort final : public CanPort {
 
   UdpBusPort(int fd, in_addr host) : fd_(fd), host_(host), rx_buffer_(kReceiveBufferBytes) {}
   bool ReadDatagram(TimeNs& read_time);
+  bool IsPeer(const sockaddr_in& source) const;
   void CheckSequence(const sockaddr_in& source, std::uint8_t sequence);
 
   int fd_ = -1;
@@ -162,6 +170,10 @@ class UdpBusPort final : public CanPort {
   std::array<std::uint8_t, kCannelloniMaxSingleFrameBytes> tx_buffer_{};
   UdpBusStats stats_;
 };
+
+/// For status lines: "rx-rejected N (not a peer) rx-malformed M" of a UdpBusPort (N counts
+/// datagrams from non-peers and non-loopback sources); "" for any other port.
+std::string ReceiveCountersText(const CanPort& port);
 
 /// Parses "127.0.0.1" / "localhost" (or any 127.x.y.z) into an address; throws ConfigError
 /// naming `field` for anything that is not IPv4 loopback.

@@ -4,8 +4,28 @@
 
 namespace ehsteer {
 
+std::string Printable(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (u < 0x20 || u == 0x7F) {
+      out += fmt::format("\\x{:02x}", u);
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 void ThrowConfigError(std::string_view field, std::string_view value, std::string_view why) {
-  throw ConfigError(fmt::format("{} = {}: {}", field, value, why));
+  throw ConfigError(fmt::format("{} = {}: {}", Printable(field), Printable(value), why));
 }
 
 void RequireFinite(std::string_view field, double value) {

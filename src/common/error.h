@@ -18,7 +18,11 @@ class ConfigError : public std::runtime_error {
   explicit ConfigError(const std::string& message) : std::runtime_error(message) {}
 };
 
-/// Throws ConfigError("<field> = <value>: <why>").
+/// `text` with every control character (bytes 0x00-0x1F, 0x7F) written as \n, \t, \r or \xNN,
+/// so user text echoed in a message cannot drive the terminal (escape sequences) or forge lines.
+std::string Printable(std::string_view text);
+
+/// Throws ConfigError("<field> = <value>: <why>"), field and value made Printable.
 [[noreturn]] void ThrowConfigError(std::string_view field, std::string_view value,
                                    std::string_view why);
 

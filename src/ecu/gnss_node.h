@@ -28,7 +28,7 @@ struct GnssNodeConfig {
   vehicle::GnssParams gnss;
   vehicle::InsParams ins;
   std::uint8_t address = kGnssAddress;
-  can::Name name{.identity_number = 0x1D, .manufacturer_code = 0x7FD, .function = 0x82,
+  can::Name name{.identity_number = 0x1D, .manufacturer_code = can::kEhsteerManufacturerCode, .function = 0x82,
                  .device_class = 0, .industry_group = 0, .self_configurable_address = false};
   /// 129025 and 127250 (database: 100 ms), 128259 and 127257 with them (ecu/network.h)
   TimeNs publish_period_ns = Schedule(MessageId::kGnssPosition).period_ns;

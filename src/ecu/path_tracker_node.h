@@ -47,7 +47,7 @@ struct PathTrackerConfig {
   CommandSource output = CommandSource::kTargetAngle;
   std::uint8_t ecu_address = kSteeringEcuAddress;
   std::uint8_t address = kPathTrackerAddress;
-  can::Name name{.identity_number = 0x1C, .manufacturer_code = 0x7FC, .function = 0x83,
+  can::Name name{.identity_number = 0x1C, .manufacturer_code = can::kEhsteerManufacturerCode, .function = 0x83,
                  .device_class = 1, .self_configurable_address = false};
   TimeNs gnss_timeout_ns = 500 * kNsPerMs;
   double end_margin_m = 0.05;

@@ -19,7 +19,7 @@ struct PvedNodeConfig {
   std::uint8_t valve_number = 0;
   std::uint8_t address = kEhpvAddress;
   /// NAME of the simulated actuator (project values; a real PVED-CC brings its own).
-  can::Name name{.identity_number = 0x80, .manufacturer_code = 0x7FE, .function = 0x81,
+  can::Name name{.identity_number = 0x80, .manufacturer_code = can::kEhsteerManufacturerCode, .function = 0x81,
                  .device_class = 1, .self_configurable_address = false};
   TimeNs command_timeout_ns = 300 * kNsPerMs;
   void Validate() const;

@@ -52,7 +52,7 @@ struct SteeringEcuConfig {
   /// ISO 11783-5 NAME (project values: identity 0x19, function 0x82 = steering control is a
   /// project choice; industry group 2, agricultural). Not self-configurable: the thesis's
   /// network uses fixed addresses (CAN-DATABASE.md).
-  can::Name name{.identity_number = 0x19, .manufacturer_code = 0x7FF, .function = 0x82,
+  can::Name name{.identity_number = 0x19, .manufacturer_code = can::kEhsteerManufacturerCode, .function = 0x82,
                  .device_class = 1, .self_configurable_address = false};
 
   void Validate() const;

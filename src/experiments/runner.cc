@@ -1,6 +1,8 @@
 #include "experiments/runner.h"
 
 #include <algorithm>
+#include <array>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -33,27 +35,44 @@ std::size_t FirstIndexAtOrAfter(const std::vector<double>& t, double t0) {
 
 // Columns 1-14 always; 15-18 (x_m, y_m, yaw_deg, tracker_lateral_m) in field tests, and 19
 // (tracking_error_m, the true signed error against the path) with a path.
+void WriteCsvHeader(std::ostream& out, bool field, bool tracking) {
+  out << "time_s,target_deg,measured_deg,angle_deg,setpoint,spool,p_a_bar,p_b_bar,p_pump_bar,"
+         "load_n,ehpv_flow_lpm,column_deg,deflection_deg,motor_torque_nm"
+      << (field ? ",x_m,y_m,yaw_deg,tracker_lateral_m" : "") << (field && tracking ? ",tracking_error_m\n" : "\n");
+}
+
+void WriteCsvRow(std::ostream& out, const sim::SimSeries& s, std::size_t i, bool field, const std::vector<double>& tracking_m) {
+  out << fmt::format("{:.3f},{:.4f},{:.4f},{:.4f},{:.1f},{:.4f},{:.3f},{:.3f},{:.3f},{:.1f},{:.3f},{:.3f},{:.3f},{:.4f}",
+                     s.t_s[i], s.target_deg[i], s.measured_deg[i], s.angle_deg[i], s.setpoint[i],
+                     s.spool[i], s.p_a_bar[i], s.p_b_bar[i], s.p_pump_bar[i], s.load_n[i],
+                     s.ehpv_flow_lpm[i], s.column_deg[i], s.deflection_deg[i], s.motor_torque_nm[i]);
+  if (field) {
+    out << fmt::format(",{:.4f},{:.4f},{:.3f},{:.4f}", s.x_m[i], s.y_m[i], s.yaw_deg[i], s.tracker_lateral_m[i]);
+    if (tracking_m.size() == s.t_s.size()) out << fmt::format(",{:.4f}", tracking_m[i]);
+  }
+  out << "\n";
+}
+
 void WriteCsv(const std::string& path, const sim::SimSeries& s, const std::vector<double>& tracking_m) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error(fmt::format("cannot write {}", path));
   const bool field = s.x_m.size() == s.t_s.size() && !s.x_m.empty();
-  out << "time_s,target_deg,measured_deg,angle_deg,setpoint,spool,p_a_bar,p_b_bar,p_pump_bar,"
-         "load_n,ehpv_flow_lpm,column_deg,deflection_deg,motor_torque_nm"
-      << (field ? ",x_m,y_m,yaw_deg,tracker_lateral_m" : "")
-      << (field && tracking_m.size() == s.t_s.size() ? ",tracking_error_m\n" : "\n");
-  for (std::size_t i = 0; i < s.t_s.size(); ++i) {
-    out << fmt::format("{:.3f},{:.4f},{:.4f},{:.4f},{:.1f},{:.4f},{:.3f},{:.3f},{:.3f},{:.1f},{:.3f},{:.3f},{:.3f},{:.4f}",
-                       s.t_s[i], s.target_deg[i], s.measured_deg[i], s.angle_deg[i], s.setpoint[i],
-                       s.spool[i], s.p_a_bar[i], s.p_b_bar[i], s.p_pump_bar[i], s.load_n[i],
-                       s.ehpv_flow_lpm[i], s.column_deg[i], s.deflection_deg[i], s.motor_torque_nm[i]);
-    if (field) {
-      out << fmt::format(",{:.4f},{:.4f},{:.3f},{:.4f}", s.x_m[i], s.y_m[i], s.yaw_deg[i], s.tracker_lateral_m[i]);
-      if (tracking_m.size() == s.t_s.size()) out << fmt::format(",{:.4f}", tracking_m[i]);
-    }
-    out << "\n";
-  }
+  WriteCsvHeader(out, field, field && tracking_m.size() == s.t_s.size());
+  for (std::size_t i = 0; i < s.t_s.size(); ++i) WriteCsvRow(out, s, i, field, tracking_m);
   out.flush();
   if (!out) throw std::runtime_error(fmt::format("error writing {}", path));
+}
+
+// A signal that turned non-finite means the model diverged: say which, when, and where to look.
+void RequireFiniteRun(const char* column, const std::vector<double>& t, const std::vector<double>& v) {
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i])) {
+      throw std::runtime_error(fmt::format(
+          "the simulation diverged: {} = {} at t = {:.3f} s (check the plant keys: cylinder, oil, ehpv, "
+          "hydrostatic)",
+          column, v[i], i < t.size() ? t[i] : std::nan("")));
+    }
+  }
 }
 
 }  // namespace
@@ -88,23 +107,48 @@ double ResolveLoadOrifice(Scenario& s) {
   return area_mm2;
 }
 
+std::string OutputStem(const std::string& name) {
+  constexpr std::size_t kMaxStemBytes = 100;
+  std::string stem;
+  for (const char c : name.substr(0, kMaxStemBytes)) {
+    const bool safe = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-' || c == '+';
+    stem += safe && static_cast<unsigned char>(c) < 0x80 ? c : '_';
+  }
+  if (stem.empty()) return "unnamed";
+  if (stem.front() == '.') stem.front() = '_';
+  return stem;
+}
+
 double MetricOrNan(const nlohmann::json& v, double k) {
   return v.is_number() ? k * v.get<double>() : std::numeric_limits<double>::quiet_NaN();
 }
 
 nlohmann::json ComputeMetrics(const Scenario& sc, const sim::SimResult& r, const guidance::Path* given_path) {
-  const auto& s = r.series;
+  return ComputeMetricsOf(sc, r, r.series, nullptr, given_path);
+}
+
+nlohmann::json ComputeMetricsOf(const Scenario& sc, const sim::SimResult& r, const sim::SimSeries& s,
+                                const StreamedMetrics* streamed, const guidance::Path* given_path) {
+  if (!streamed) RequireFiniteRun("load_n", s.t_s, s.load_n);
+  if (!streamed) RequireFiniteRun("measured_deg", s.t_s, s.measured_deg);
   const auto& target = sc.sim.target;
   // With a path the tracker sets the target: the test-signal metrics do not apply.
   const bool tracking = sc.sim.field.enabled && sc.sim.field.path.kind != sim::PathKind::kNone;
   // A plant whose target comes from another process (`ehsteer plant --no-tracker`) logs it as NaN.
-  const bool have_target = std::all_of(s.target_deg.begin(), s.target_deg.end(), [](double v) { return std::isfinite(v); });
+  const bool have_target = streamed ? streamed->have_target
+                                    : std::all_of(s.target_deg.begin(), s.target_deg.end(), [](double v) { return std::isfinite(v); });
   const bool step = have_target && !tracking && target.kind == sim::TargetKind::kStep;
   const bool sine = have_target && !tracking && target.kind == sim::TargetKind::kSine;
   nlohmann::json m;
   const double window = step ? target.start_s : sc.metrics_start_s;
   const std::size_t i0 = FirstIndexAtOrAfter(s.t_s, window);
-  m["rms_angle_error_deg"] = have_target ? nlohmann::json(RmsError(s.target_deg, s.measured_deg, i0)) : nlohmann::json(nullptr);
+  if (streamed) {
+    m["rms_angle_error_deg"] = have_target && streamed->rms_samples > 0
+                                   ? nlohmann::json(std::sqrt(streamed->rms_sum_sq / static_cast<double>(streamed->rms_samples)))
+                                   : nlohmann::json(nullptr);
+  } else {
+    m["rms_angle_error_deg"] = have_target ? nlohmann::json(RmsError(s.target_deg, s.measured_deg, i0)) : nlohmann::json(nullptr);
+  }
   m["first_motion_s"] = step || sine ? Opt(FirstMotionS(s.t_s, s.measured_deg, target.start_s,
                                                         sc.first_motion_threshold_deg))
                                      : nlohmann::json(nullptr);
@@ -135,7 +179,7 @@ nlohmann::json ComputeMetrics(const Scenario& sc, const sim::SimResult& r, const
     m["max_stall_after_reversal_s"] = nullptr;
     m["mean_stall_after_reversal_s"] = nullptr;
   }
-  m["peak_load_n"] = PeakAbs(s.load_n);
+  m["peak_load_n"] = streamed ? streamed->peak_load_n : PeakAbs(s.load_n);
   // Field tests with a path: tracking error of the rear-axle centre against the path geometry.
   m["rms_tracking_error_straight_m"] = nullptr;
   m["rms_tracking_error_curve_m"] = nullptr;
@@ -187,6 +231,122 @@ std::string RepCsvPath(const std::string& base, int i) {
   return i == 0 ? base + ".csv" : fmt::format("{}-rep{}.csv", base, i + 1);
 }
 
+// Rows of a run without a path as they come (sim::SeriesSink): each one to the CSV, a decimated
+// copy to the plot CSV, into the streamed metrics (RMS error from the metrics window, peak load),
+// and into `kept` only the columns the test's other metrics read (step: time, target, measured,
+// pressures; sine: time, target, measured; constant target: none). Memory stays flat for a
+// constant target; a step or sine keeps 24-40 bytes a row.
+class RunStream final : public sim::SeriesSink {
+ public:
+  RunStream(const std::string& csv_path, const std::string& plot_csv_path, std::size_t bucket_rows,
+            double metrics_from_s, bool keep_pressures, bool keep_signals)
+      : csv_path_(csv_path), plot_path_(plot_csv_path), bucket_rows_(bucket_rows), from_s_(metrics_from_s),
+        keep_pressures_(keep_pressures), keep_signals_(keep_signals) {
+    csv_.open(csv_path);
+    if (!csv_) throw std::runtime_error(fmt::format("cannot write {}", csv_path));
+    WriteCsvHeader(csv_, false, false);
+    if (!plot_path_.empty()) {
+      plot_.open(plot_path_);
+      if (!plot_) throw std::runtime_error(fmt::format("cannot write {}", plot_path_));
+      WriteCsvHeader(plot_, false, false);
+      bucket_.Reserve(bucket_rows_, false);
+    }
+  }
+
+  void OnRows(const sim::SimSeries& rows) override {
+    for (std::size_t i = 0; i < rows.t_s.size(); ++i) {
+      const double t = rows.t_s[i];
+      WriteCsvRow(csv_, rows, i, false, {});
+      if (!std::isfinite(rows.target_deg[i])) streamed_.have_target = false;
+      if (!std::isfinite(rows.load_n[i]) || !std::isfinite(rows.measured_deg[i])) {
+        if (diverged_.empty()) {
+          diverged_ = fmt::format("the simulation diverged: {} = {} at t = {:.3f} s (check the plant keys: "
+                                  "cylinder, oil, ehpv, hydrostatic)",
+                                  std::isfinite(rows.load_n[i]) ? "measured_deg" : "load_n",
+                                  std::isfinite(rows.load_n[i]) ? rows.measured_deg[i] : rows.load_n[i], t);
+        }
+      } else {
+        streamed_.peak_load_n = std::max(streamed_.peak_load_n, std::abs(rows.load_n[i]));
+      }
+      if (t >= from_s_) {
+        const double e = rows.target_deg[i] - rows.measured_deg[i];
+        streamed_.rms_sum_sq += e * e;
+        ++streamed_.rms_samples;
+      }
+      if (keep_signals_) {
+        kept_.t_s.push_back(t);
+        kept_.target_deg.push_back(rows.target_deg[i]);
+        kept_.measured_deg.push_back(rows.measured_deg[i]);
+        if (keep_pressures_) {
+          kept_.p_a_bar.push_back(rows.p_a_bar[i]);
+          kept_.p_b_bar.push_back(rows.p_b_bar[i]);
+        }
+      }
+      if (!plot_path_.empty()) AddToBucket(rows, i);
+    }
+  }
+
+  /// Ends the files; throws std::runtime_error on a write error or a diverged run.
+  void Finish() {
+    if (!plot_path_.empty()) FlushBucket();
+    csv_.flush();
+    if (!csv_) throw std::runtime_error(fmt::format("error writing {}", csv_path_));
+    if (!plot_path_.empty()) {
+      plot_.flush();
+      if (!plot_) throw std::runtime_error(fmt::format("error writing {}", plot_path_));
+    }
+    if (!diverged_.empty()) throw std::runtime_error(diverged_);
+  }
+
+  const StreamedMetrics& streamed() const { return streamed_; }
+  const sim::SimSeries& kept() const { return kept_; }
+
+ private:
+  // The plot's rows: per bucket of bucket_rows_ rows, the per-column minimum at the bucket's
+  // first time and the maximum at its last (an envelope: peaks stay visible).
+  void AddToBucket(const sim::SimSeries& rows, std::size_t i) {
+    auto cols = Columns(bucket_);
+    auto in = Columns(const_cast<sim::SimSeries&>(rows));
+    for (std::size_t c = 0; c < cols.size(); ++c) cols[c]->push_back((*in[c])[i]);
+    if (bucket_.t_s.size() >= bucket_rows_) FlushBucket();
+  }
+  void FlushBucket() {
+    if (bucket_.t_s.empty()) return;
+    sim::SimSeries two;
+    auto cols = Columns(bucket_);
+    auto out = Columns(two);
+    for (std::size_t c = 0; c < cols.size(); ++c) {
+      const auto [lo, hi] = std::minmax_element(cols[c]->begin(), cols[c]->end());
+      out[c]->push_back(*lo);
+      out[c]->push_back(*hi);
+    }
+    two.t_s = {bucket_.t_s.front(), bucket_.t_s.back()};
+    for (std::size_t r = 0; r < 2; ++r) WriteCsvRow(plot_, two, r, false, {});
+    bucket_.Clear();
+  }
+  static std::array<std::vector<double>*, 14> Columns(sim::SimSeries& s) {
+    return {&s.t_s, &s.target_deg, &s.measured_deg, &s.angle_deg, &s.setpoint, &s.spool, &s.p_a_bar,
+            &s.p_b_bar, &s.p_pump_bar, &s.load_n, &s.ehpv_flow_lpm, &s.column_deg, &s.deflection_deg,
+            &s.motor_torque_nm};
+  }
+
+  std::string csv_path_;
+  std::string plot_path_;
+  std::size_t bucket_rows_;
+  double from_s_;
+  bool keep_pressures_;
+  bool keep_signals_;
+  std::ofstream csv_;
+  std::ofstream plot_;
+  sim::SimSeries bucket_;
+  sim::SimSeries kept_;
+  StreamedMetrics streamed_;
+  std::string diverged_;
+};
+
+/// Rows above which the plot draws a decimated copy of the CSV (<name>-plot.csv).
+constexpr std::size_t kMaxPlotRows = 20000;
+
 
 }  // namespace
 
@@ -197,13 +357,14 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
                                 sc.sim.load.orifice_area_mm2 <= 0.0 && sc.sim.load.peak_load_n > 0.0;
   ResolveLoadOrifice(sc);
   std::filesystem::create_directories(opt.out_dir);
-  const std::string base = (std::filesystem::path(opt.out_dir) / sc.sim.name).string();
+  const std::string base = (std::filesystem::path(opt.out_dir) / OutputStem(sc.sim.name)).string();
   const int reps = sc.repetitions;
   const bool field = sc.sim.field.enabled;
   const bool has_path = field && sc.sim.field.path.kind != sim::PathKind::kNone;
   const guidance::Path path = has_path ? sim::BuildPath(sc.sim.field) : guidance::Path{};  // once per run
 
   std::vector<nlohmann::json> rep_metrics;
+  std::string plot_csv;  // a decimated copy of the first repetition's CSV for long runs
   nlohmann::json rep_docs = nlohmann::json::array();
   double simulated_before = 0.0;
   for (int i = 0; i < reps; ++i) {
@@ -214,15 +375,31 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
       const double total = cfg.duration_s * reps;
       progress = [&opt, total, simulated_before](double done, double) { opt.progress(simulated_before + done, total); };
     }
-    sim::SimResult r = sim::RunSimulation(cfg, progress);
-    simulated_before += r.duration_s;
     const std::string csv = RepCsvPath(base, i);
-    std::vector<double> tracking;  // the true signed error of every sample, for the CSV and plot
-    if (has_path && !r.series.x_m.empty()) {
-      tracking = guidance::ComputeTrackingError(path, r.series.x_m, r.series.y_m).errors_m;
+    sim::SimResult r;
+    if (field) {
+      // Field runs end at the path's end (minutes): kept whole, the tracking error needs the track.
+      r = sim::RunSimulation(cfg, progress);
+      std::vector<double> tracking;  // the true signed error of every sample, for the CSV and plot
+      if (has_path && !r.series.x_m.empty()) {
+        tracking = guidance::ComputeTrackingError(path, r.series.x_m, r.series.y_m).errors_m;
+      }
+      WriteCsv(csv, r.series, tracking);
+      rep_metrics.push_back(ComputeMetrics(sc, r, has_path ? &path : nullptr));
+    } else {
+      const auto kind = sc.sim.target.kind;
+      const bool step = kind == sim::TargetKind::kStep;
+      const double from_s = step ? sc.sim.target.start_s : sc.metrics_start_s;
+      const std::size_t rows = static_cast<std::size_t>(cfg.duration_s / cfg.log_period_s) + 2;
+      const bool decimate = i == 0 && opt.plots && rows > kMaxPlotRows;
+      if (decimate) plot_csv = base + "-plot.csv";
+      RunStream stream(csv, decimate ? plot_csv : "", (rows + kMaxPlotRows / 2 - 1) / (kMaxPlotRows / 2), from_s,
+                       step, kind == sim::TargetKind::kStep || kind == sim::TargetKind::kSine);
+      r = sim::RunSimulation(cfg, progress, &stream);
+      stream.Finish();
+      rep_metrics.push_back(ComputeMetricsOf(sc, r, stream.kept(), &stream.streamed(), nullptr));
     }
-    WriteCsv(csv, r.series, tracking);
-    rep_metrics.push_back(ComputeMetrics(sc, r, has_path ? &path : nullptr));
+    simulated_before += r.duration_s;
     rep_docs.push_back({{"repetition", i + 1},
                         {"sensor_seed", cfg.plant.sensor.seed},
                         {"csv", csv},
@@ -310,8 +487,9 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
   };
   if (opt.plots) {
     PlotSpec spec;
-    spec.csv_path = out.csv_path;
-    spec.title = sc.sim.name + (reps > 1 ? " (repetition 1)" : "");
+    spec.csv_path = plot_csv.empty() ? out.csv_path : plot_csv;
+    spec.title = sc.sim.name + (reps > 1 ? " (repetition 1)" : "") +
+                 (plot_csv.empty() ? "" : " (decimated: min and max of each bucket of samples)");
     spec.output_path = base + ".svg";
     spec.panels.push_back({"Steered-wheel angle", "angle (deg)",
                            {{"target", 2, "x1y1", "lines"}, {"measured", 3, "x1y1", "lines"}}, ""});
@@ -370,6 +548,7 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
   }
   doc["outputs"] = {{"csv", out.csv_path}, {"plot", out.plot_path}, {"plots", out.plots}, {"json", out.json_path}};
   if (!path_csv.empty()) doc["outputs"]["path_csv"] = path_csv;
+  if (!plot_csv.empty()) doc["outputs"]["plot_csv"] = plot_csv;
   if (!out.plot_error.empty()) doc["outputs"]["plot_error"] = out.plot_error;
   std::ofstream js(out.json_path);
   if (!js) throw std::runtime_error(fmt::format("cannot write {}", out.json_path));

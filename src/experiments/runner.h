@@ -36,13 +36,34 @@ struct RunOutput {
   sim::SimResult result;  ///< of the first repetition (wall_time_s: all repetitions)
 };
 
+/// The file-name stem of a run's outputs: `name` with every byte outside [A-Za-z0-9._+-]
+/// (slashes, NUL, spaces, control and non-ASCII bytes) replaced by '_', a leading '.' by '_'
+/// ("..", ".hidden"), at most 100 bytes, "unnamed" when empty. It never holds a '/' or
+/// names "." or "..", so <out_dir>/<stem>.* stays inside out_dir whatever the scenario's name.
+std::string OutputStem(const std::string& name);
 /// A metric as a number scaled by k, NaN when it is null (plots draw no bar for NaN).
 double MetricOrNan(const nlohmann::json& value, double k = 1.0);
+/// The metrics of a run that were computed while its rows streamed by (RunScenario's long-run
+/// path): exact, the same sums the batch functions form, in the same order.
+struct StreamedMetrics {
+  bool have_target = true;     ///< every target sample finite
+  double rms_sum_sq = 0.0;     ///< sum of (target - measured)^2 from the metrics window on
+  std::size_t rms_samples = 0;
+  double peak_load_n = 0.0;    ///< max |load_n|
+};
+/// Metrics from `series` (it needs only the columns the test's metrics read when `streamed`
+/// supplies the RMS error and the peak load). A non-finite load or measured angle (the model
+/// diverged) throws std::runtime_error naming the column and the time.
+nlohmann::json ComputeMetricsOf(const Scenario& scenario, const sim::SimResult& result,
+                                const sim::SimSeries& series, const StreamedMetrics* streamed,
+                                const guidance::Path* path);
 /// Metrics of a finished run of `scenario`. `path`: the scenario's reference path when the caller
 /// has built it already (nullptr: built here when the scenario has one).
 nlohmann::json ComputeMetrics(const Scenario& scenario, const sim::SimResult& result,
                               const guidance::Path* path = nullptr);
-/// Runs and writes <out_dir>/<name>.csv, .svg, .json; the JSON holds "scenario", "file",
+/// Runs and writes <out_dir>/<OutputStem(name)>.csv, .svg, .json; runs without a field stream
+/// their rows (the CSV is written as the run goes, memory stays flat for a constant target) and
+/// a run of more than 20 000 rows is plotted from a decimated copy, <name>-plot.csv; the JSON holds "scenario", "file",
 /// "description", "metrics", "config", "run", "notes" and "outputs". Throws ConfigError on bad input,
 /// std::runtime_error when an output cannot be written.
 RunOutput RunScenario(Scenario scenario, const RunOptions& options);

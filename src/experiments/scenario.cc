@@ -1,5 +1,6 @@
 #include "experiments/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "common/error.h"
+#include "common/file.h"
 
 namespace ehsteer::experiments {
 
@@ -25,7 +27,12 @@ struct Key {
   std::string type;
   std::function<void(const toml::node&, const std::string& where)> set;
   std::function<std::string()> get;
+  std::string range{};  ///< "[lo, hi]" for numbers and integers
 };
+
+constexpr std::size_t kMaxNameBytes = 200;
+
+std::string RangeText(double lo, double hi) { return fmt::format("[{:g}, {:g}]", lo, hi); }
 
 std::string Describe(const toml::node& n) {
   std::ostringstream os;
@@ -58,24 +65,27 @@ class Registry {
   }
 
  private:
-  void Number(const std::string& name, double* field, std::function<void()> after = {}) {
+  // Every number key has a physical range: a value outside it (or not finite) is refused at
+  // load, naming the key, before any model sees it.
+  void Number(const std::string& name, double* field, double lo, double hi,
+              std::function<void()> after = {}) {
     keys_.push_back({name, "number",
-                     [field, after](const toml::node& n, const std::string& where) {
+                     [field, lo, hi, after](const toml::node& n, const std::string& where) {
                        const double v = NumberOf(n, where);
-                       if (!std::isfinite(v)) ThrowConfigError(where, fmt::format("{}", v), "must be finite");
+                       RequireInRange(where, v, lo, hi);
                        *field = v;
                        if (after) after();
                      },
-                     [field] { return fmt::format("{}", *field); }});
+                     [field] { return fmt::format("{}", *field); }, RangeText(lo, hi)});
   }
-  void Seconds(const std::string& name, TimeNs* field) {
+  void Seconds(const std::string& name, TimeNs* field, double lo, double hi) {
     keys_.push_back({name, "number",
-                     [field](const toml::node& n, const std::string& where) {
+                     [field, lo, hi](const toml::node& n, const std::string& where) {
                        const double v = NumberOf(n, where);
-                       RequireInRange(where, v, 0.0, 1e6);
+                       RequireInRange(where, v, lo, hi);
                        *field = FromSeconds(v);
                      },
-                     [field] { return fmt::format("{}", ToSeconds(*field)); }});
+                     [field] { return fmt::format("{}", ToSeconds(*field)); }, RangeText(lo, hi)});
   }
   void Bool(const std::string& name, bool* field) {
     keys_.push_back({name, "bool",
@@ -97,7 +107,7 @@ class Registry {
                        }
                        *field = static_cast<int>(i->get());
                      },
-                     [field] { return fmt::format("{}", *field); }});
+                     [field] { return fmt::format("{}", *field); }, fmt::format("[{}, {}]", lo, hi)});
   }
   void String(const std::string& name, std::function<void(const std::string&, const std::string&)> set,
               std::function<std::string()> get) {
@@ -136,186 +146,198 @@ class Registry {
 
   void Build() {
     auto& c = s_.sim;
-    String("name", [&c](const std::string&, const std::string& v) { c.name = v; }, [&c] { return c.name; });
+    String("name",
+           [&c](const std::string& where, const std::string& v) {
+             // Output files are named after it (sanitised by OutputStem); it must name something.
+             if (v.empty()) ThrowConfigError(where, "\"\"", "must not be empty");
+             if (std::any_of(v.begin(), v.end(), [](char ch) { return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F; })) {
+               ThrowConfigError(where, "\"" + v + "\"", "must not hold control characters");
+             }
+             if (v.size() > kMaxNameBytes) {
+               ThrowConfigError(where, "\"" + v.substr(0, 32) + "...\"", fmt::format("is longer than {} bytes", kMaxNameBytes));
+             }
+             c.name = v;
+           },
+           [&c] { return c.name; });
     String("description", [this](const std::string&, const std::string& v) { s_.description = v; },
            [this] { return s_.description; });
     Enum("system", &c.system, {{"ehpv", SteeringSystem::kEhpv}, {"eps", SteeringSystem::kEps}});
-    Number("duration_s", &c.duration_s);
-    Number("pump_flow_lpm", &c.pump_flow_lpm);
-    Number("oil_temperature_c", &c.oil_temperature_c);
-    Number("initial_angle_deg", &c.initial_angle_deg);
-    Number("sim.plant_step_s", &c.plant_step_s);
-    Number("sim.log_period_s", &c.log_period_s);
-    Number("sim.ecu_phase_s", &c.ecu_phase_s);
-    Number("metrics.start_s", &s_.metrics_start_s);
-    Number("metrics.first_motion_threshold_deg", &s_.first_motion_threshold_deg);
+    Number("duration_s", &c.duration_s, 0.01, 86400.0);
+    Number("pump_flow_lpm", &c.pump_flow_lpm, 0.0, 200.0);
+    Number("oil_temperature_c", &c.oil_temperature_c, -30.0, 120.0);
+    Number("initial_angle_deg", &c.initial_angle_deg, -30.0, 30.0);
+    Number("sim.plant_step_s", &c.plant_step_s, 1e-06, 0.001);
+    Number("sim.log_period_s", &c.log_period_s, 1e-06, 10.0);
+    Number("sim.ecu_phase_s", &c.ecu_phase_s, 0.0, 1.0);
+    Number("metrics.start_s", &s_.metrics_start_s, 0.0, 86400.0);
+    Number("metrics.first_motion_threshold_deg", &s_.first_motion_threshold_deg, 0.0001, 10.0);
 
     Enum("target.kind", &c.target.kind,
          {{"constant", sim::TargetKind::kConstant}, {"step", sim::TargetKind::kStep}, {"sine", sim::TargetKind::kSine}});
-    Number("target.amplitude_deg", &c.target.amplitude_deg);
-    Number("target.frequency_hz", &c.target.frequency_hz);
-    Number("target.start_s", &c.target.start_s);
-    Number("target.offset_deg", &c.target.offset_deg);
+    Number("target.amplitude_deg", &c.target.amplitude_deg, -45.0, 45.0);
+    Number("target.frequency_hz", &c.target.frequency_hz, 0.0, 20.0);
+    Number("target.start_s", &c.target.start_s, 0.0, 86400.0);
+    Number("target.offset_deg", &c.target.offset_deg, -45.0, 45.0);
 
     Enum("load.kind", &c.load.kind,
          {{"none", LoadKind::kNone}, {"hil", LoadKind::kHil}, {"coulomb", LoadKind::kCoulomb},
           {"field", LoadKind::kField}});
-    Number("load.orifice_area_mm2", &c.load.orifice_area_mm2);
-    Number("load.peak_load_n", &c.load.peak_load_n);
-    Number("load.force_n", &c.load.force_n);
+    Number("load.orifice_area_mm2", &c.load.orifice_area_mm2, 0.0, 10000.0);
+    Number("load.peak_load_n", &c.load.peak_load_n, 0.0, 100000.0);
+    Number("load.force_n", &c.load.force_n, 0.0, 100000.0);
     auto& hl = c.plant.hil_load;
-    Number("load.cylinder_bore_m", &hl.cylinder_bore_m);
-    Number("load.cylinder_rod_m", &hl.cylinder_rod_m);
-    Number("load.discharge_coefficient", &hl.discharge_coefficient);
-    Number("load.seal_static_friction_n", &hl.seal_static_friction_n);
-    Number("load.seal_coulomb_friction_n", &hl.seal_coulomb_friction_n);
+    Number("load.cylinder_bore_m", &hl.cylinder_bore_m, 0.005, 0.5);
+    Number("load.cylinder_rod_m", &hl.cylinder_rod_m, 0.002, 0.5);
+    Number("load.discharge_coefficient", &hl.discharge_coefficient, 0.05, 1.0);
+    Number("load.seal_static_friction_n", &hl.seal_static_friction_n, 0.0, 100000.0);
+    Number("load.seal_coulomb_friction_n", &hl.seal_coulomb_friction_n, 0.0, 100000.0);
 
     auto& k = c.ecu.controller;
-    Number("controller.kp_per_s", &k.kp_per_s);
-    Number("controller.max_rate_deg_s", &k.max_rate_deg_s);
-    Number("controller.max_setpoint", &k.max_setpoint);
+    Number("controller.kp_per_s", &k.kp_per_s, 0.0, 1000.0);
+    Number("controller.max_rate_deg_s", &k.max_rate_deg_s, 0.1, 1000.0);
+    Number("controller.max_setpoint", &k.max_setpoint, 1.0, 250.0);
     Bool("controller.dead_time", &k.dead_time_enabled);
-    Number("controller.tau_dt_s", &k.tau_dt_s, [this] { s_.tau_dt_given = true; });
+    Number("controller.tau_dt_s", &k.tau_dt_s, 0.0, 2.0, [this] { s_.tau_dt_given = true; });
     Bool("controller.dead_band", &k.dead_band_enabled);
-    Number("controller.transform_a", &k.transform_a);
-    Number("controller.transform_b_per_deg_s", &k.transform_b_per_deg_s);
+    Number("controller.transform_a", &k.transform_a, 0.01, 250.0);
+    Number("controller.transform_b_per_deg_s", &k.transform_b_per_deg_s, 0.0, 10.0);
     Bool("controller.static_friction", &k.static_friction_enabled);
-    Number("controller.sf_threshold_deg", &k.sf_threshold_deg);
-    Number("controller.sf_impulse", &k.sf_impulse);
-    Number("controller.sf_duration_s", &k.sf_duration_s);
+    Number("controller.sf_threshold_deg", &k.sf_threshold_deg, 0.0, 45.0);
+    Number("controller.sf_impulse", &k.sf_impulse, 0.0, 250.0);
+    Number("controller.sf_duration_s", &k.sf_duration_s, 0.0, 1.0);
     Bool("controller.low_pass", &k.low_pass_enabled);
-    Number("controller.low_pass_cutoff_hz", &k.low_pass_cutoff_hz);
-    Number("controller.target_rate_filter_s", &k.target_rate_filter_s);
+    Number("controller.low_pass_cutoff_hz", &k.low_pass_cutoff_hz, 0.01, 1000.0);
+    Number("controller.target_rate_filter_s", &k.target_rate_filter_s, 0.0, 1.0);
 
-    Seconds("ecu.control_period_s", &c.ecu.control_period_ns);
-    Seconds("ecu.target_timeout_s", &c.ecu.target_timeout_ns);
-    Seconds("ecu.wheel_angle_timeout_s", &c.ecu.wheel_angle_timeout_ns);
-    Number("ecu.max_wheel_angle_deg", &c.ecu.max_wheel_angle_deg);
+    Seconds("ecu.control_period_s", &c.ecu.control_period_ns, 0.01, 1.0);
+    Seconds("ecu.target_timeout_s", &c.ecu.target_timeout_ns, 0.005, 10.0);
+    Seconds("ecu.wheel_angle_timeout_s", &c.ecu.wheel_angle_timeout_ns, 0.005, 10.0);
+    Number("ecu.max_wheel_angle_deg", &c.ecu.max_wheel_angle_deg, 1.0, 90.0);
     Bool("ecu.extend_is_left", &c.ecu.extend_is_left);
     Enum("ecu.command_source", &c.ecu.command_source,
          {{"target_angle", ecu::CommandSource::kTargetAngle}, {"guidance", ecu::CommandSource::kGuidance}});
-    Number("ecu.wheelbase_m", &c.ecu.wheelbase_m);
-    Number("ecu.max_steer_angle_deg", &c.ecu.max_steer_angle_deg);
-    Seconds("ecu.guidance_timeout_s", &c.ecu.guidance_timeout_ns);
-    Seconds("pved.command_timeout_s", &c.pved.command_timeout_ns);
+    Number("ecu.wheelbase_m", &c.ecu.wheelbase_m, 0.5, 10.0);
+    Number("ecu.max_steer_angle_deg", &c.ecu.max_steer_angle_deg, 1.0, 80.0);
+    Seconds("ecu.guidance_timeout_s", &c.ecu.guidance_timeout_ns, 0.01, 10.0);
+    Seconds("pved.command_timeout_s", &c.pved.command_timeout_ns, 0.01, 10.0);
 
     auto& e = c.eps.controller;
-    Number("eps.column_per_wheel_deg", &e.column_per_wheel_deg);
-    Number("eps.max_column_rate_deg_s", &e.max_column_rate_deg_s);
-    Number("eps.max_column_accel_deg_s2", &e.max_column_accel_deg_s2);
-    Number("eps.kp_nm_per_deg", &e.kp_nm_per_deg);
-    Number("eps.ki_nm_per_deg_s", &e.ki_nm_per_deg_s);
-    Number("eps.kd_nm_s_per_deg", &e.kd_nm_s_per_deg);
-    Number("eps.integral_limit_nm", &e.integral_limit_nm);
-    Number("eps.torque_limit_nm", &e.torque_limit_nm);
-    Seconds("eps.control_period_s", &c.eps.control_period_ns);
-    Seconds("eps.latency_s", &c.eps.latency_ns);
-    Seconds("eps.target_timeout_s", &c.eps.target_timeout_ns);
+    Number("eps.column_per_wheel_deg", &e.column_per_wheel_deg, 0.1, 100.0);
+    Number("eps.max_column_rate_deg_s", &e.max_column_rate_deg_s, 1.0, 10000.0);
+    Number("eps.max_column_accel_deg_s2", &e.max_column_accel_deg_s2, 1.0, 100000.0);
+    Number("eps.kp_nm_per_deg", &e.kp_nm_per_deg, 0.0, 100.0);
+    Number("eps.ki_nm_per_deg_s", &e.ki_nm_per_deg_s, 0.0, 1000.0);
+    Number("eps.kd_nm_s_per_deg", &e.kd_nm_s_per_deg, 0.0, 10.0);
+    Number("eps.integral_limit_nm", &e.integral_limit_nm, 0.0, 100.0);
+    Number("eps.torque_limit_nm", &e.torque_limit_nm, 0.001, 100.0);
+    Seconds("eps.control_period_s", &c.eps.control_period_ns, 0.0001, 0.1);
+    Seconds("eps.latency_s", &c.eps.latency_ns, 0.0, 1.0);
+    Seconds("eps.target_timeout_s", &c.eps.target_timeout_ns, 0.01, 10.0);
     auto& h = c.plant.hydrostatic;
-    Number("eps.motor_rotor_inertia_kg_m2", &h.motor_rotor_inertia_kg_m2);
-    Number("eps.motor_peak_torque_nm", &h.motor_peak_torque_nm);
-    Number("eps.motor_no_load_speed_rpm", &h.motor_no_load_speed_rpm);
-    Number("eps.gear_ratio", &h.gear_ratio, [&c] { c.eps.controller.gear_ratio = c.plant.hydrostatic.gear_ratio; });
+    Number("eps.motor_rotor_inertia_kg_m2", &h.motor_rotor_inertia_kg_m2, 1e-08, 1.0);
+    Number("eps.motor_peak_torque_nm", &h.motor_peak_torque_nm, 0.001, 100.0);
+    Number("eps.motor_no_load_speed_rpm", &h.motor_no_load_speed_rpm, 10.0, 100000.0);
+    Number("eps.gear_ratio", &h.gear_ratio, 0.1, 1000.0, [&c] { c.eps.controller.gear_ratio = c.plant.hydrostatic.gear_ratio; });
 
-    Number("hydrostatic.overlap_deg", &h.overlap_deg);
-    Number("hydrostatic.max_deflection_deg", &h.max_deflection_deg);
-    Number("hydrostatic.bypass_closed_deg", &h.bypass_closed_deg);
-    Number("hydrostatic.bypass_area_mm2", &h.bypass_area_mm2);
-    Number("hydrostatic.metering_area_max_mm2", &h.metering_area_max_mm2);
-    Number("hydrostatic.displacement_cc_rev", &h.displacement_cc_rev);
-    Number("hydrostatic.hydraulic_diameter_m", &h.hydraulic_diameter_m);
-    Number("hydrostatic.spring_nm_per_deg", &h.spring_nm_per_deg);
-    Number("hydrostatic.spring_preload_nm", &h.spring_preload_nm);
-    Number("hydrostatic.column_inertia_kg_m2", &h.column_inertia_kg_m2);
-    Number("hydrostatic.column_friction_nm", &h.column_friction_nm);
-    Number("hydrostatic.column_damping_nm_s_rad", &h.column_damping_nm_s_rad);
+    Number("hydrostatic.overlap_deg", &h.overlap_deg, 0.0, 30.0);
+    Number("hydrostatic.max_deflection_deg", &h.max_deflection_deg, 0.5, 45.0);
+    Number("hydrostatic.bypass_closed_deg", &h.bypass_closed_deg, 0.0, 45.0);
+    Number("hydrostatic.bypass_area_mm2", &h.bypass_area_mm2, 0.01, 1000.0);
+    Number("hydrostatic.metering_area_max_mm2", &h.metering_area_max_mm2, 0.01, 1000.0);
+    Number("hydrostatic.displacement_cc_rev", &h.displacement_cc_rev, 1.0, 2000.0);
+    Number("hydrostatic.hydraulic_diameter_m", &h.hydraulic_diameter_m, 0.0001, 0.05);
+    Number("hydrostatic.spring_nm_per_deg", &h.spring_nm_per_deg, 0.0, 10.0);
+    Number("hydrostatic.spring_preload_nm", &h.spring_preload_nm, 0.0, 100.0);
+    Number("hydrostatic.column_inertia_kg_m2", &h.column_inertia_kg_m2, 0.0001, 10.0);
+    Number("hydrostatic.column_friction_nm", &h.column_friction_nm, 0.0, 100.0);
+    Number("hydrostatic.column_damping_nm_s_rad", &h.column_damping_nm_s_rad, 0.0, 100.0);
 
     auto& v = c.plant.ehpv;
-    Number("ehpv.reaction_delay_s", &v.reaction_delay_s);
-    Number("ehpv.neutral_to_full_s", &v.neutral_to_full_s);
-    Number("ehpv.full_to_neutral_s", &v.full_to_neutral_s);
-    Number("ehpv.loop_time_constant_s", &v.loop_time_constant_s);
-    Number("ehpv.hysteresis_frac", &v.hysteresis_frac);
-    Number("ehpv.overlap_frac", &v.overlap_frac);
-    Number("ehpv.meter_out_area_ratio", &v.meter_out_area_ratio);
-    Number("ehpv.compensator_dp_pa", &v.compensator_dp_pa);
-    Number("ehpv.hydraulic_diameter_m", &v.hydraulic_diameter_m);
-    Number("ehpv.leakage_m3_s_pa", &v.leakage_m3_s_pa);
+    Number("ehpv.reaction_delay_s", &v.reaction_delay_s, 0.0, 0.5);
+    Number("ehpv.neutral_to_full_s", &v.neutral_to_full_s, 0.001, 5.0);
+    Number("ehpv.full_to_neutral_s", &v.full_to_neutral_s, 0.001, 5.0);
+    Number("ehpv.loop_time_constant_s", &v.loop_time_constant_s, 0.0001, 1.0);
+    Number("ehpv.hysteresis_frac", &v.hysteresis_frac, 0.0, 0.2);
+    Number("ehpv.overlap_frac", &v.overlap_frac, 0.0, 0.9);
+    Number("ehpv.meter_out_area_ratio", &v.meter_out_area_ratio, 0.1, 10.0);
+    Number("ehpv.compensator_dp_pa", &v.compensator_dp_pa, 10000.0, 10000000.0);
+    Number("ehpv.hydraulic_diameter_m", &v.hydraulic_diameter_m, 0.0001, 0.05);
+    Number("ehpv.leakage_m3_s_pa", &v.leakage_m3_s_pa, 0.0, 1e-09);
 
     auto& y = c.plant.cylinder;
-    Number("cylinder.piston_diameter_m", &y.piston_diameter_m);
-    Number("cylinder.rod_diameter_m", &y.rod_diameter_m);
-    Number("cylinder.stroke_m", &y.stroke_m);
-    Number("cylinder.dead_volume_m3", &y.dead_volume_m3);
-    Number("cylinder.moving_mass_kg", &y.moving_mass_kg);
-    Number("cylinder.static_friction_n", &y.static_friction_n);
-    Number("cylinder.coulomb_friction_n", &y.coulomb_friction_n);
-    Number("cylinder.stribeck_velocity_m_s", &y.stribeck_velocity_m_s);
-    Number("cylinder.viscous_n_s_m", &y.viscous_n_s_m);
-    Number("cylinder.internal_leakage_m3_s_pa", &y.internal_leakage_m3_s_pa);
+    Number("cylinder.piston_diameter_m", &y.piston_diameter_m, 0.01, 0.5);
+    Number("cylinder.rod_diameter_m", &y.rod_diameter_m, 0.005, 0.5);
+    Number("cylinder.stroke_m", &y.stroke_m, 0.01, 2.0);
+    Number("cylinder.dead_volume_m3", &y.dead_volume_m3, 1e-07, 0.01);
+    Number("cylinder.moving_mass_kg", &y.moving_mass_kg, 0.01, 10000.0);
+    Number("cylinder.static_friction_n", &y.static_friction_n, 0.0, 100000.0);
+    Number("cylinder.coulomb_friction_n", &y.coulomb_friction_n, 0.0, 100000.0);
+    Number("cylinder.stribeck_velocity_m_s", &y.stribeck_velocity_m_s, 1e-05, 1.0);
+    Number("cylinder.viscous_n_s_m", &y.viscous_n_s_m, 0.0, 10000000.0);
+    Number("cylinder.internal_leakage_m3_s_pa", &y.internal_leakage_m3_s_pa, 0.0, 1e-09);
 
     auto& o = c.plant.oil;
-    Number("oil.density_kg_m3", &o.density_kg_m3);
-    Number("oil.viscosity_ref_pa_s", &o.viscosity_ref_pa_s);
-    Number("oil.temperature_ref_c", &o.temperature_ref_c);
-    Number("oil.viscosity_temp_coeff_per_k", &o.viscosity_temp_coeff_per_k);
-    Number("oil.bulk_modulus_pa", &o.bulk_modulus_pa);
-    Number("oil.cd_k1", &o.cd_k1);
-    Number("oil.cd_k2", &o.cd_k2);
-    Number("oil.dp_laminar_pa", &o.dp_laminar_pa);
+    Number("oil.density_kg_m3", &o.density_kg_m3, 600.0, 1200.0);
+    Number("oil.viscosity_ref_pa_s", &o.viscosity_ref_pa_s, 0.0001, 10.0);
+    Number("oil.temperature_ref_c", &o.temperature_ref_c, -40.0, 150.0);
+    Number("oil.viscosity_temp_coeff_per_k", &o.viscosity_temp_coeff_per_k, 0.0, 0.2);
+    Number("oil.bulk_modulus_pa", &o.bulk_modulus_pa, 10000000.0, 3000000000.0);
+    Number("oil.cd_k1", &o.cd_k1, 0.0, 1000.0);
+    Number("oil.cd_k2", &o.cd_k2, 0.01, 100.0);
+    Number("oil.dp_laminar_pa", &o.dp_laminar_pa, 1.0, 10000000.0);
 
-    Number("pump.relief_pressure_pa", &c.plant.pump.relief_pressure_pa);
-    Number("pump.max_flow_lpm", &c.plant.pump.max_flow_lpm);
-    Number("geometry.arm_length_m", &c.plant.geometry.arm_length_m);
+    Number("pump.relief_pressure_pa", &c.plant.pump.relief_pressure_pa, 1000000.0, 50000000.0);
+    Number("pump.max_flow_lpm", &c.plant.pump.max_flow_lpm, 0.1, 500.0);
+    Number("geometry.arm_length_m", &c.plant.geometry.arm_length_m, 0.01, 2.0);
 
     auto& n = c.plant.sensor;
-    Number("sensor.span_m", &n.span_m);
+    Number("sensor.span_m", &n.span_m, 0.01, 5.0);
     Integer("sensor.adc_bits", &n.adc_bits, 4, 24);
-    Number("sensor.noise_std_deg", &n.noise_std_deg);
-    Number("sensor.sample_period_s", &n.sample_period_s);
+    Number("sensor.noise_std_deg", &n.noise_std_deg, 0.0, 10.0);
+    Number("sensor.sample_period_s", &n.sample_period_s, 0.0001, 1.0);
     Seed("sensor.seed", &n.seed);
 
     // Field tests (sim/field.h, docs/scenarios.md "Field tests")
     auto& f = c.field;
     Bool("field.enabled", &f.enabled);
-    Number("field.speed_kmh", &f.speed_kmh);
-    Number("field.origin_lat_deg", &f.origin_lat_deg);
-    Number("field.origin_lon_deg", &f.origin_lon_deg);
-    Number("field.origin_height_m", &f.origin_height_m);
-    Number("field.initial_lateral_m", &f.initial_lateral_m);
-    Number("field.initial_heading_deg", &f.initial_heading_deg);
-    Number("field.rtk_outage_start_s", &f.rtk_outage_start_s);
-    Number("field.rtk_outage_duration_s", &f.rtk_outage_duration_s);
-    Number("field.load_variation_frac", &f.load_variation_frac);
-    Number("field.load_variation_correlation_s", &f.load_variation_correlation_s);
+    Number("field.speed_kmh", &f.speed_kmh, 0.1, 40.0);
+    Number("field.origin_lat_deg", &f.origin_lat_deg, -90.0, 90.0);
+    Number("field.origin_lon_deg", &f.origin_lon_deg, -180.0, 180.0);
+    Number("field.origin_height_m", &f.origin_height_m, -500.0, 9000.0);
+    Number("field.initial_lateral_m", &f.initial_lateral_m, -50.0, 50.0);
+    Number("field.initial_heading_deg", &f.initial_heading_deg, -90.0, 90.0);
+    Number("field.rtk_outage_start_s", &f.rtk_outage_start_s, -86400.0, 86400.0);
+    Number("field.rtk_outage_duration_s", &f.rtk_outage_duration_s, 0.0, 86400.0);
+    Number("field.load_variation_frac", &f.load_variation_frac, 0.0, 1.0);
+    Number("field.load_variation_correlation_s", &f.load_variation_correlation_s, 0.001, 3600.0);
     Seed("field.load_seed", &f.load_seed);
     auto& tr = f.tractor;
-    Number("tractor.wheelbase_m", &tr.wheelbase_m);
-    Number("tractor.antenna_forward_m", &tr.antenna_forward_m);
-    Number("tractor.antenna_height_m", &tr.antenna_height_m);
+    Number("tractor.wheelbase_m", &tr.wheelbase_m, 0.5, 10.0);
+    Number("tractor.antenna_forward_m", &tr.antenna_forward_m, -10.0, 10.0);
+    Number("tractor.antenna_height_m", &tr.antenna_height_m, 0.0, 10.0);
     Bool("tractor.disturbances", &tr.disturbances_enabled);
-    Number("tractor.lateral_slip_std_m_s", &tr.lateral_slip_std_m_s);
-    Number("tractor.lateral_slip_correlation_s", &tr.lateral_slip_correlation_s);
-    Number("tractor.yaw_rate_noise_std_rad_s", &tr.yaw_rate_noise_std_rad_s);
-    Number("tractor.yaw_rate_noise_correlation_s", &tr.yaw_rate_noise_correlation_s);
+    Number("tractor.lateral_slip_std_m_s", &tr.lateral_slip_std_m_s, 0.0, 5.0);
+    Number("tractor.lateral_slip_correlation_s", &tr.lateral_slip_correlation_s, 0.001, 3600.0);
+    Number("tractor.yaw_rate_noise_std_rad_s", &tr.yaw_rate_noise_std_rad_s, 0.0, 1.0);
+    Number("tractor.yaw_rate_noise_correlation_s", &tr.yaw_rate_noise_correlation_s, 0.001, 3600.0);
     Seed("tractor.seed", &tr.seed);
     auto& g = f.gnss;
-    Number("gnss.period_s", &g.gnss.period_s);
-    Number("gnss.latency_s", &g.gnss.latency_s);
-    Number("gnss.rtk_horizontal_std_m", &g.gnss.rtk_horizontal_std_m);
-    Number("gnss.rtk_vertical_std_m", &g.gnss.rtk_vertical_std_m);
-    Number("gnss.float_horizontal_std_m", &g.gnss.float_horizontal_std_m);
-    Number("gnss.float_vertical_std_m", &g.gnss.float_vertical_std_m);
-    Number("gnss.float_correlation_s", &g.gnss.float_correlation_s);
+    Number("gnss.period_s", &g.gnss.period_s, 0.01, 10.0);
+    Number("gnss.latency_s", &g.gnss.latency_s, 0.0, 10.0);
+    Number("gnss.rtk_horizontal_std_m", &g.gnss.rtk_horizontal_std_m, 0.0, 10.0);
+    Number("gnss.rtk_vertical_std_m", &g.gnss.rtk_vertical_std_m, 0.0, 10.0);
+    Number("gnss.float_horizontal_std_m", &g.gnss.float_horizontal_std_m, 0.0, 100.0);
+    Number("gnss.float_vertical_std_m", &g.gnss.float_vertical_std_m, 0.0, 100.0);
+    Number("gnss.float_correlation_s", &g.gnss.float_correlation_s, 0.001, 86400.0);
     Seed("gnss.seed", &g.gnss.seed);
-    Seconds("gnss.publish_period_s", &g.publish_period_ns);
+    Seconds("gnss.publish_period_s", &g.publish_period_ns, 0.01, 10.0);
     Bool("gnss.dead_reckoning", &g.dead_reckoning);
-    Number("gnss.speed_noise_std_mps", &g.speed_noise_std_mps);
-    Number("ins.period_s", &g.ins.period_s);
-    Number("ins.gyro_bias_deg_h", &g.ins.gyro_bias_deg_h);
-    Number("ins.angle_random_walk_deg_rt_h", &g.ins.angle_random_walk_deg_rt_h);
-    Number("ins.heading_noise_std_deg", &g.ins.heading_noise_std_deg);
-    Number("ins.gnss_aiding_time_constant_s", &g.ins.gnss_aiding_time_constant_s);
+    Number("gnss.speed_noise_std_mps", &g.speed_noise_std_mps, 0.0, 10.0);
+    Number("ins.period_s", &g.ins.period_s, 0.001, 1.0);
+    Number("ins.gyro_bias_deg_h", &g.ins.gyro_bias_deg_h, -10000.0, 10000.0);
+    Number("ins.angle_random_walk_deg_rt_h", &g.ins.angle_random_walk_deg_rt_h, 0.0, 100.0);
+    Number("ins.heading_noise_std_deg", &g.ins.heading_noise_std_deg, 0.0, 10.0);
+    Number("ins.gnss_aiding_time_constant_s", &g.ins.gnss_aiding_time_constant_s, 0.0, 86400.0);
     Seed("ins.seed", &g.ins.seed);
     auto& ps = f.path;
     Enum("path.kind", &ps.kind,
@@ -328,25 +350,25 @@ class Registry {
              ps.file = fs::path(v).is_relative() && !base_dir_.empty() ? (fs::path(base_dir_) / v).string() : v;
            },
            [&ps] { return ps.file; });
-    Number("path.corner_radius_m", &ps.corner_radius_m);
-    Number("path.line_length_m", &ps.test1.line_length_m);
-    Number("path.turn_radius_m", &ps.test1.turn_radius_m);
-    Number("path.length_m", &ps.test2.length_m);
+    Number("path.corner_radius_m", &ps.corner_radius_m, 0.0, 1000.0);
+    Number("path.line_length_m", &ps.test1.line_length_m, 1.0, 100000.0);
+    Number("path.turn_radius_m", &ps.test1.turn_radius_m, 0.5, 1000.0);
+    Number("path.length_m", &ps.test2.length_m, 1.0, 100000.0);
     auto& tk = f.tracker;
     Enum("tracker.law", &tk.law,
          {{"chained_form", ecu::TrackingLaw::kChainedForm},
           {"pure_pursuit", ecu::TrackingLaw::kPurePursuit},
           {"stanley", ecu::TrackingLaw::kStanley}});
-    Number("tracker.kp_per_m2", &tk.chained_form.kp_per_m2);
-    Number("tracker.kd_per_m", &tk.chained_form.kd_per_m);
-    Number("tracker.lookahead_m", &tk.pure_pursuit.lookahead_m);
-    Number("tracker.stanley_gain_per_s", &tk.stanley.gain_per_s);
-    Number("tracker.stanley_softening_mps", &tk.stanley.softening_mps);
-    Number("tracker.max_steer_deg", &tk.max_steer_deg);
+    Number("tracker.kp_per_m2", &tk.chained_form.kp_per_m2, 0.0, 100.0);
+    Number("tracker.kd_per_m", &tk.chained_form.kd_per_m, 0.0, 100.0);
+    Number("tracker.lookahead_m", &tk.pure_pursuit.lookahead_m, 0.1, 100.0);
+    Number("tracker.stanley_gain_per_s", &tk.stanley.gain_per_s, 0.0, 100.0);
+    Number("tracker.stanley_softening_mps", &tk.stanley.softening_mps, 0.0, 100.0);
+    Number("tracker.max_steer_deg", &tk.max_steer_deg, 1.0, 80.0);
     Enum("tracker.output", &tk.output,
          {{"target_angle", ecu::CommandSource::kTargetAngle}, {"guidance", ecu::CommandSource::kGuidance}});
-    Seconds("tracker.gnss_timeout_s", &tk.gnss_timeout_ns);
-    Number("tracker.end_margin_m", &tk.end_margin_m);
+    Seconds("tracker.gnss_timeout_s", &tk.gnss_timeout_ns, 0.01, 10.0);
+    Number("tracker.end_margin_m", &tk.end_margin_m, 0.0, 100.0);
     Integer("repetitions", &s_.repetitions, 1, 100);
   }
 
@@ -359,7 +381,7 @@ class Registry {
                        }
                        *field = static_cast<unsigned>(i->get());
                      },
-                     [field] { return fmt::format("{}", *field); }});
+                     [field] { return fmt::format("{}", *field); }, "[0, 4294967295]"});
   }
 
   Scenario& s_;
@@ -388,11 +410,29 @@ void Walk(const toml::table& table, const std::string& prefix, const Registry& r
   }
 }
 
-void Finish(Scenario& s) {
+// Checks between keys that no single Params struct sees: the metrics windows lie inside the run.
+void CheckWindows(const Scenario& s) {
+  const auto& c = s.sim;
+  const bool tracking = c.field.enabled && c.field.path.kind != sim::PathKind::kNone;
+  const bool step = !tracking && c.target.kind == sim::TargetKind::kStep;
+  const bool timed = !tracking && (step || c.target.kind == sim::TargetKind::kSine);
+  if (timed && c.target.start_s >= c.duration_s) {
+    ThrowConfigError("target.start_s", fmt::format("{}", c.target.start_s),
+                     fmt::format("must be before the end of the run, duration_s = {}", c.duration_s));
+  }
+  if (!step && s.metrics_start_s >= c.duration_s) {
+    ThrowConfigError("metrics.start_s", fmt::format("{}", s.metrics_start_s),
+                     fmt::format("must be before the end of the run, duration_s = {}", c.duration_s));
+  }
+}
+
+// `origin` names what the values came from: the file, or "--set" for settings applied after it.
+void Finish(Scenario& s, const std::string& origin) {
   try {
     s.sim.Validate();
+    CheckWindows(s);
   } catch (const ConfigError& e) {
-    throw ConfigError(fmt::format("{}: {}", s.path.empty() ? "scenario" : s.path, e.what()));
+    throw ConfigError(fmt::format("{}: {}", origin, e.what()));
   }
 }
 
@@ -411,16 +451,12 @@ Scenario ParseScenario(const std::string& text, const std::string& origin) {
   }
   Registry reg(s, std::filesystem::path(origin).parent_path().string());
   Walk(table, "", reg, origin);
-  Finish(s);
+  Finish(s, origin.empty() ? "scenario" : origin);
   return s;
 }
 
 Scenario LoadScenario(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(fmt::format("{}: cannot open scenario file", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseScenario(ss.str(), path);
+  return ParseScenario(ReadRegularFile("scenario file", path, kMaxScenarioFileBytes), path);
 }
 
 namespace {
@@ -431,6 +467,11 @@ void SetOnly(Scenario& s, const std::string& assignment) {
   }
   const std::string key = assignment.substr(0, eq);
   std::string value = assignment.substr(eq + 1);
+  // One key, one value: a line break would let a second assignment ride along unseen.
+  if (std::any_of(assignment.begin(), assignment.end(),
+                  [](char ch) { return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F; })) {
+    ThrowConfigError("--set", assignment, "must be one key=value without line breaks or control characters");
+  }
   Registry reg(s);
   const Key* k = reg.Find(key);
   if (!k) throw ConfigError(fmt::format("--set: unknown key {} = {}", key, value));
@@ -442,6 +483,9 @@ void SetOnly(Scenario& s, const std::string& assignment) {
   } catch (const toml::parse_error&) {
     throw ConfigError(fmt::format("--set: {} = {}: not a valid {}", key, value, k->type));
   }
+  if (t.size() != 1 || t.get("v") == nullptr) {
+    throw ConfigError(fmt::format("--set: {} = {}: must be a single value", key, value));
+  }
   try {
     k->set(*t.get("v"), key);
   } catch (const ConfigError& e) {
@@ -452,12 +496,13 @@ void SetOnly(Scenario& s, const std::string& assignment) {
 
 void ApplySetting(Scenario& s, const std::string& assignment) {
   SetOnly(s, assignment);
-  Finish(s);
+  Finish(s, "--set");
 }
 
 void ApplySettings(Scenario& s, const std::vector<std::string>& assignments) {
+  if (assignments.empty()) return;  // the loaded scenario is valid already
   for (const auto& a : assignments) SetOnly(s, a);
-  Finish(s);
+  Finish(s, "--set");
 }
 
 sim::SimConfig RepetitionConfig(const Scenario& s, int index) {
@@ -473,7 +518,7 @@ sim::SimConfig RepetitionConfig(const Scenario& s, int index) {
 std::vector<KeyInfo> ListKeys(Scenario& s) {
   Registry reg(s);
   std::vector<KeyInfo> out;
-  for (const auto& k : reg.keys()) out.push_back({k.name, k.type, k.get()});
+  for (const auto& k : reg.keys()) out.push_back({k.name, k.type, k.get(), k.range});
   return out;
 }
 

@@ -34,9 +34,11 @@ struct KeyInfo {
   std::string key;
   std::string type;  ///< "number", "bool", "string", "integer"
   std::string value;
+  std::string range;  ///< "[lo, hi]" for number and integer keys (values outside are refused)
 };
 
-/// Loads a scenario file. Throws ConfigError("<file>: <key> = <value>: <why>").
+/// Loads a scenario file (a regular file of at most kMaxScenarioFileBytes). Throws
+/// ConfigError("<file>: <key> = <value>: <why>").
 Scenario LoadScenario(const std::string& path);
 /// Parses scenario text (used by LoadScenario and tests); `origin` names it in messages.
 Scenario ParseScenario(const std::string& text, const std::string& origin);
@@ -44,7 +46,8 @@ Scenario ParseScenario(const std::string& text, const std::string& origin);
 /// Throws ConfigError.
 void ApplySetting(Scenario& scenario, const std::string& assignment);
 /// Applies every "key=value" in order, then validates once: settings that only make sense
-/// together (path.kind = "file" and path.file) may come in any order. Throws ConfigError.
+/// together (path.kind = "file" and path.file) may come in any order. Throws ConfigError
+/// "--set: ..." (an assignment holding a line break or more than one value is refused).
 void ApplySettings(Scenario& scenario, const std::vector<std::string>& assignments);
 /// Every key a scenario accepts, with its value in `scenario`.
 std::vector<KeyInfo> ListKeys(Scenario& scenario);

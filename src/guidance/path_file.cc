@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/file.h"
 #include "common/units.h"
 
 namespace ehsteer::guidance {
@@ -456,9 +457,43 @@ LoadedPath ParsePathCsv(const std::string& text, const std::string& origin_name,
   return loaded;
 }
 
+namespace {
+
+// Arrays and objects nested deeper than this are refused before parsing: a GeoJSON LineString
+// needs 4 levels (FeatureCollection > features > coordinates > position), and formatting or
+// freeing a 100 000-deep document recurses once per level (a stack overflow).
+constexpr int kMaxJsonNesting = 64;
+
+void RequireShallowJson(std::string_view text, const std::string& origin_name) {
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonNesting) {
+        throw ConfigError(fmt::format("{}: byte {}: JSON nested deeper than {} levels", origin_name,
+                                      i + 1, kMaxJsonNesting));
+      }
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+}
+
+}  // namespace
+
 LoadedPath ParsePathGeoJson(const std::string& text, const std::string& origin_name,
                             const PathFileOptions& options) {
   ValidateOptions(options);
+  RequireShallowJson(text, origin_name);
   json root;
   try {
     root = json::parse(text);
@@ -466,6 +501,9 @@ LoadedPath ParsePathGeoJson(const std::string& text, const std::string& origin_n
     // e.byte is nlohmann's count of bytes read when the error was seen (1-based position).
     throw ConfigError(
         fmt::format("{}: byte {}: JSON syntax error: {}", origin_name, e.byte, e.what()));
+  } catch (const json::exception& e) {
+    // e.g. a number too large for a double (1e999): nlohmann's out_of_range.406.
+    throw ConfigError(fmt::format("{}: JSON value out of range: {}", origin_name, e.what()));
   }
   const auto [geometry, gptr] = FindLineString(root, origin_name);
   const std::string cptr = gptr + "/coordinates";
@@ -508,15 +546,11 @@ std::string ReadFile(const std::string& file) {
   if (std::filesystem::is_directory(file, ec)) {
     ThrowConfigError("path.file", QuoteFile(file), "is a directory, not a file");
   }
-  std::ifstream in(file, std::ios::binary);
-  if (!in) {
+  if (!std::filesystem::exists(file, ec)) {
     ThrowConfigError("path.file", QuoteFile(file),
-                     fmt::format("cannot be opened: {}", std::strerror(errno)));
+                     fmt::format("cannot be opened: {}", std::strerror(ENOENT)));
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) ThrowConfigError("path.file", QuoteFile(file), "read failed");
-  return std::move(text).str();
+  return ReadRegularFile("path.file", file, kMaxPathFileBytes);  // no devices, at most 64 MiB
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "sim/hil_simulation.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -65,6 +66,14 @@ void SimSeries::Reserve(std::size_t n, bool field) {
   }
   if (!field) return;
   for (auto* v : {&x_m, &y_m, &yaw_deg, &tracker_lateral_m}) v->reserve(n);
+}
+
+void SimSeries::Clear() {
+  for (auto* v : {&t_s, &target_deg, &measured_deg, &angle_deg, &setpoint, &spool, &p_a_bar,
+                  &p_b_bar, &p_pump_bar, &load_n, &ehpv_flow_lpm, &column_deg, &deflection_deg,
+                  &motor_torque_nm, &x_m, &y_m, &yaw_deg, &tracker_lateral_m}) {
+    v->clear();
+  }
 }
 
 double HilOrificeAreaM2(const SimConfig& c) {
@@ -265,7 +274,7 @@ void HilRig::Log(TimeNs now, SimSeries& s) const {
   s.tracker_lateral_m.push_back(tracker_ ? tracker_->status().lateral_m : 0.0);
 }
 
-SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress) {
+SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress, SeriesSink* rows) {
   config.Validate();
   const auto wall_start = std::chrono::steady_clock::now();
   SimResult result;
@@ -282,7 +291,8 @@ SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress) {
   const TimeNs end = FromSeconds(config.duration_s);
   const TimeNs log_ns = FromSeconds(config.log_period_s);
   const std::int64_t ticks = end / dt_ns;
-  result.series.Reserve(static_cast<std::size_t>(end / log_ns) + 2, config.field.enabled);
+  const std::size_t all_rows = static_cast<std::size_t>(end / log_ns) + 2;
+  result.series.Reserve(rows ? std::min(all_rows, kSeriesChunkRows) : all_rows, config.field.enabled);
   TimeNs next_log = 0;
   TimeNs next_node = 0;
   TimeNs next_progress = kNsPerS;
@@ -305,6 +315,10 @@ SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress) {
     if (now >= next_log) {
       next_log += log_ns;
       rig.Log(now, result.series);
+      if (rows && result.series.t_s.size() >= kSeriesChunkRows) {
+        rows->OnRows(result.series);
+        result.series.Clear();
+      }
     }
     if (progress && now >= next_progress) {
       next_progress += kNsPerS;
@@ -313,6 +327,10 @@ SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress) {
   }
   bus1.AdvanceTo(last);
   bus2.AdvanceTo(last);
+  if (rows) {
+    if (!result.series.t_s.empty()) rows->OnRows(result.series);
+    result.series.Clear();
+  }
   result.duration_s = ToSeconds(last);
   result.path_completed = rig.Finished();
   result.distance_m = rig.distance_m();

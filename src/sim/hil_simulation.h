@@ -77,7 +77,19 @@ struct SimSeries {
   /// its yaw, and the path tracker's own estimate of its lateral deviation (from the bus).
   std::vector<double> x_m, y_m, yaw_deg, tracker_lateral_m;
   void Reserve(std::size_t n, bool field);
+  /// Empties every column (keeps the capacity).
+  void Clear();
 };
+
+/// Takes the logged rows of a run in chunks while it goes, so a long run need not hold them
+/// all: RunSimulation hands every kSeriesChunkRows rows (and the rest at the end) to OnRows,
+/// then clears its series; SimResult::series is then empty.
+class SeriesSink {
+ public:
+  virtual ~SeriesSink() = default;
+  virtual void OnRows(const SimSeries& rows) = 0;
+};
+inline constexpr std::size_t kSeriesChunkRows = 4096;
 
 struct SimResult {
   SimSeries series;
@@ -171,7 +183,9 @@ can::VirtualBusParams ChannelParams(int channel);
 using ProgressFn = std::function<void(double, double)>;
 
 /// Runs one closed-loop simulation. Throws ConfigError for a bad configuration (before running).
-SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress = {});
+/// `rows`: nullptr keeps every row in SimResult::series; otherwise they go to rows (above).
+SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress = {},
+                        SeriesSink* rows = nullptr);
 
 /// The HIL orifice area a LoadConfig stands for [m2]: as given, or the one that gives the peak
 /// load at the target's nominal peak speed; 0 when there is no orifice load.

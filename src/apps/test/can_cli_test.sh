@@ -21,6 +21,18 @@ frames=$(cat "$log" 2>/dev/null | grep -c .)
 check "pcap holds one record per logged frame ($frames)" \
   "[ $frames -gt 1000 ] && [ \$(stat -c %s $pcap) -eq \$((24 + 32 * $frames)) ]"
 
+# Both channels merged strictly in time order (pcap too), on the wall clock of the run's start.
+check "candump log never steps back in time" \
+  "python3 -c 'import sys; t=[float(l[1:l.index(\")\")]) for l in open(\"$log\")]; sys.exit(any(b < a for a, b in zip(t, t[1:])))'"
+check "pcap records never step back in time" \
+  "python3 -c 'import struct,sys; d=open(\"$pcap\",\"rb\").read(); t=[struct.unpack_from(\"<II\",d,o) for o in range(24,len(d),32)]; sys.exit(any(b < a for a, b in zip(t, t[1:])))'"
+check "candump timestamps are on the run's wall-clock epoch" \
+  "python3 -c 'import sys,time; t=float(open(\"$log\").readline()[1:18]); sys.exit(abs(t - time.time()) > 3600)'"
+"$EHSTEER" run "$scenario" --set duration_s=4 --out "$out" --can-log "$out/fixed.log" --log-epoch 1700000000 > /dev/null 2>&1
+check "--log-epoch fixes the epoch" "head -1 $out/fixed.log | grep -q '^(1700000000\.'"
+"$EHSTEER" run "$scenario" --set duration_s=4 --out "$out" --can-log "$out/bad.log" --log-epoch -5 2> "$out/err"; rc=$?
+check "a negative --log-epoch exits 2 naming it" "[ $rc -eq 2 ] && grep -q -- '--log-epoch' $out/err"
+
 "$EHSTEER" run "$scenario" --out "$out" --can-log "$out/no/such/dir/x.log" 2> "$out/err"; rc=$?
 check "unwritable --can-log exits 2 naming the path" "[ $rc -eq 2 ] && grep -q 'no/such/dir/x.log' $out/err"
 "$EHSTEER" run "$scenario" --out "$out" --pcap "$out/no/such/dir/x.pcap" 2> "$out/err"; rc=$?

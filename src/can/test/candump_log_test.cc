@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "can/messages.h"
 #include "can/test/test_frames.h"
@@ -142,6 +143,66 @@ TEST(CandumpLog, WriterRecordsBusTrafficAsSink) {
   }
   EXPECT_EQ(ReadAll(path), "(0000000000.000212) can2 000#\n");
   std::remove(path.c_str());
+}
+
+// Two channels advanced one after the other (as the simulation does) hand the sink channel 1's
+// frames up to t before channel 2's: the merged log stepped back. It must be in time order.
+TEST(CandumpLog, MergedChannelsAreWrittenInTimeOrderOnTheGivenEpoch) {
+  const std::string path = TempPath("merged.log");
+  {
+    CandumpWriter writer(path, "can", "", kEpoch2023);
+    VirtualBusParams p1;
+    p1.channel = 1;
+    VirtualBusParams p2;
+    p2.channel = 2;
+    VirtualBus bus1(p1);
+    VirtualBus bus2(p2);
+    bus1.AddSink(&writer);
+    bus2.AddSink(&writer);
+    const int a1 = bus1.Attach();
+    bus1.Attach();
+    const int a2 = bus2.Attach();
+    bus2.Attach();
+    for (int ms = 0; ms < 200; ++ms) {
+      const TimeNs t = ms * kNsPerMs;
+      ASSERT_TRUE(bus1.Send(a1, MakeFrame(0x105, false, {1, 2}), t));
+      if (ms % 3 == 0) {
+        ASSERT_TRUE(bus2.Send(a2, MakeFrame(0x0CFE3019, true, {1, 2, 3, 4, 5, 6, 7, 8}), t));
+      }
+      bus1.AdvanceTo(t + 5 * kNsPerMs);  // channel 1 first, five milliseconds ahead
+      bus2.AdvanceTo(t + 5 * kNsPerMs);
+    }
+    writer.Flush();
+    EXPECT_EQ(writer.ReorderMoved(), 0u);
+  }
+  CandumpReader reader(path);
+  TimeNs last = 0;
+  int records = 0;
+  int channel2 = 0;
+  for (auto r = reader.Next(); r.status == CandumpReader::Status::kRecord; r = reader.Next()) {
+    EXPECT_GE(r.record.timestamp, last) << "line " << r.line_number << " steps back";
+    EXPECT_GE(r.record.timestamp, kEpoch2023) << "timestamps on the run's epoch";
+    EXPECT_LT(r.record.timestamp, kEpoch2023 + kNsPerS);
+    last = r.record.timestamp;
+    ++records;
+    if (r.record.interface == "can2") ++channel2;
+  }
+  EXPECT_EQ(records, 200 + 67);
+  EXPECT_EQ(channel2, 67);
+  std::remove(path.c_str());
+}
+
+TEST(TimeOrderBuffer, AFrameLaterThanTheWindowKeepsTheOrderAndIsCounted) {
+  TimeOrderBuffer buffer(10 * kNsPerMs);
+  std::vector<TimeNs> out;
+  const auto emit = [&out](const TimeOrderBuffer::Entry& e) { out.push_back(e.timestamp); };
+  buffer.Push(Frame{}, 30 * kNsPerMs, 1, emit);
+  buffer.Push(Frame{}, 25 * kNsPerMs, 2, emit);  // within the window: put in order
+  buffer.Push(Frame{}, 50 * kNsPerMs, 1, emit);  // releases 25 and 30
+  buffer.Push(Frame{}, 20 * kNsPerMs, 2, emit);  // too late: released at 30, counted
+  buffer.Drain(emit);
+  EXPECT_EQ(out, (std::vector<TimeNs>{25 * kNsPerMs, 30 * kNsPerMs, 30 * kNsPerMs, 50 * kNsPerMs}));
+  EXPECT_EQ(buffer.moved(), 1u);
 }
 
 }  // namespace

@@ -508,7 +508,6 @@ Name SampleName() {
   n.ecu_instance = 5;
   n.function_instance = 0x11;
   n.function = 0x82;
-  n.reserved = true;
   n.device_class = 0x47;
   n.device_class_instance = 9;
   n.industry_group = kIndustryGroupAgricultural;
@@ -519,10 +518,22 @@ Name SampleName() {
 TEST(AddressClaimed, PacksNameLittleEndian) {
   // byte 2 = identity bits 16-20 (0x1A) | manufacturer bits 0-2 (5) << 5 = 0xBA;
   // byte 3 = manufacturer >> 3 = 0x58; byte 4 = 5 | 0x11 << 3 = 0x8D; byte 5 = 0x82;
-  // byte 6 = reserved 1 | 0x47 << 1 = 0x8F; byte 7 = 9 | 2 << 4 | 1 << 7 = 0xA9.
-  EXPECT_EQ(EncodeName(SampleName()), 0xA98F828D58BABCDEull);
+  // byte 6 = reserved 0 | 0x47 << 1 = 0x8E; byte 7 = 9 | 2 << 4 | 1 << 7 = 0xA9.
+  EXPECT_EQ(EncodeName(SampleName()), 0xA98E828D58BABCDEull);
   EXPECT_FRAME_EQ(Encode(AddressClaimed{SampleName()}, kEcuSa),
-                  MakeFrame(0x18EEFF19, true, {0xDE, 0xBC, 0xBA, 0x58, 0x8D, 0x82, 0x8F, 0xA9}));
+                  MakeFrame(0x18EEFF19, true, {0xDE, 0xBC, 0xBA, 0x58, 0x8D, 0x82, 0x8E, 0xA9}));
+}
+
+TEST(AddressClaimed, ReservedBit48IsZeroInEveryNameWeSendAndKeptAsFoundInForeignOnes) {
+  // ISO 11783-5: bit 48 of the NAME is reserved and sent as 0 (it was sent as 1).
+  EXPECT_EQ(EncodeName(Name{}) >> 48 & 1, 0u);
+  Name ours = SampleName();
+  ours.reserved = true;
+  EXPECT_THROW(ValidateName(ours), ConfigError);
+  // A foreign NAME with the bit set decodes and re-encodes unchanged (contention compares it).
+  const std::uint64_t foreign = EncodeName(SampleName()) | std::uint64_t{1} << 48;
+  EXPECT_TRUE(DecodeName(foreign).reserved);
+  EXPECT_EQ(EncodeName(DecodeName(foreign)), foreign);
 }
 
 TEST(AddressClaimed, RoundTripsEveryField) {

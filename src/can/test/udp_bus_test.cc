@@ -251,6 +251,7 @@ TEST(UdpBusPort, MalformedDatagramIsCountedAndDropped) {
   Pair p;
   ASSERT_TRUE(p.a && p.b);
   RawSender raw;
+  p.b->AddPeer(raw.Port());
   raw.SendTo(p.b->LocalPort(), Bytes{0x02, 0x00, 0x00, 0x00, 0x01, 0x00});  // truncated
   raw.SendTo(p.b->LocalPort(), Bytes{0x07, 0x00, 0x00, 0x00, 0x00});        // version 7
   const Frame f = MakeFrame(0x600, false, {0x01, 0x00, 0x00});
@@ -268,6 +269,7 @@ TEST(UdpBusPort, AFloodOfGarbageCannotStallOneReceiveCall) {
   Pair p;
   ASSERT_TRUE(p.a && p.b);
   RawSender raw;
+  p.b->AddPeer(raw.Port());
   for (int i = 0; i < UdpBusPort::kMaxDatagramsPerReceive + 5; ++i) {
     raw.SendTo(p.b->LocalPort(), Bytes{0xEE});
   }
@@ -280,6 +282,55 @@ TEST(UdpBusPort, AFloodOfGarbageCannotStallOneReceiveCall) {
             static_cast<std::uint64_t>(UdpBusPort::kMaxDatagramsPerReceive));
   ASSERT_TRUE(ReceiveWithin(*p.b, got, stamp));
   EXPECT_EQ(got, MakeFrame(0x105, false, {0x00, 0x80}));
+}
+
+// A local process that is not a configured peer sent Target Angle frames to the ECU's port and
+// the ECU followed them. Now they are dropped before parsing and counted.
+TEST(UdpBusPort, DatagramsFromAProcessThatIsNotAPeerAreDroppedAndCounted) {
+  Pair p;
+  ASSERT_TRUE(p.a && p.b);
+  RawSender intruder;  // loopback, valid cannelloni, but its port is nobody's peer
+  const Frame target = MakeFrame(0x600, false, {0x01, 0x20, 0x4E});
+  for (int i = 0; i < 10; ++i) intruder.SendTo(p.b->LocalPort(), EncodeOne(target, static_cast<std::uint8_t>(i)));
+  const Frame f = MakeFrame(0x105, false, {0x00, 0x80});
+  ASSERT_TRUE(p.a->Send(f, 0));
+  Frame got;
+  TimeNs stamp = 0;
+  ASSERT_TRUE(ReceiveWithin(*p.b, got, stamp));
+  EXPECT_EQ(got, f) << "only the peer's frame is delivered";
+  EXPECT_FALSE(p.b->Receive(got, stamp));
+  EXPECT_EQ(p.b->Stats().unknown_source_datagrams, 10u);
+  EXPECT_EQ(p.b->Stats().last_unknown_source_port, intruder.Port());
+  EXPECT_EQ(p.b->Stats().frames_received, 1u);
+  EXPECT_EQ(p.b->Stats().malformed_datagrams, 0u);
+  EXPECT_EQ(ReceiveCountersText(*p.b), "rx-rejected 10 (not a peer) rx-malformed 0");
+}
+
+TEST(UdpBusPort, APeerPortIsNotEnoughFromAnotherLoopbackAddress) {
+  // The peer is 127.0.0.1:<port>; the same port number on 127.0.0.2 is someone else.
+  std::string error;
+  RawSender peer;
+  auto port = UdpBusPort::Open(
+      UdpBusParams{.host = "127.0.0.1", .local_port = 0, .peer_ports = {peer.Port()}}, &error);
+  ASSERT_NE(port, nullptr) << error;
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in other{};
+  other.sin_family = AF_INET;
+  other.sin_addr.s_addr = htonl(0x7F000002);  // 127.0.0.2
+  other.sin_port = htons(peer.Port());
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&other), sizeof other), 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  to.sin_port = htons(port->LocalPort());
+  const Bytes d = EncodeOne(MakeFrame(0x600, false, {1, 2, 3}), 0);
+  ASSERT_EQ(::sendto(fd, d.data(), d.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to),
+            static_cast<ssize_t>(d.size()));
+  ::close(fd);
+  Frame got;
+  TimeNs stamp = 0;
+  EXPECT_FALSE(ReceiveWithin(*port, got, stamp, 50));
+  EXPECT_EQ(port->Stats().unknown_source_datagrams, 1u);
 }
 
 TEST(UdpBusPort, CountsSequenceGapsFromAKnownPeer) {
