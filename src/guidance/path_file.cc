@@ -503,7 +503,9 @@ LoadedPath ParsePathGeoJson(const std::string& text, const std::string& origin_n
         fmt::format("{}: byte {}: JSON syntax error: {}", origin_name, e.byte, e.what()));
   } catch (const json::exception& e) {
     // e.g. a number too large for a double (1e999): nlohmann's out_of_range.406.
-    throw ConfigError(fmt::format("{}: JSON value out of range: {}", origin_name, e.what()));
+    std::string why = e.what();  // "[json.exception.out_of_range.406] number overflow ..."
+    if (const auto end = why.find("] "); end != std::string::npos) why = why.substr(end + 2);
+    throw ConfigError(fmt::format("{}: JSON value out of range: {}", origin_name, why));
   }
   const auto [geometry, gptr] = FindLineString(root, origin_name);
   const std::string cptr = gptr + "/coordinates";

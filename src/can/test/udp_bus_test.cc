@@ -236,6 +236,8 @@ TEST(UdpBusPort, SendsEachFrameToEveryPeer) {
           .host = "localhost", .local_port = 0, .peer_ports = {b->LocalPort(), c->LocalPort()}},
       &error);
   ASSERT_NE(a, nullptr) << error;
+  b->AddPeer(a->LocalPort());  // a receiver hears only its configured peers
+  c->AddPeer(a->LocalPort());
   const Frame f = MakeFrame(0x18EAFF38, true, {0x00, 0xEE, 0x00});
   ASSERT_TRUE(a->Send(f, 0));
   EXPECT_EQ(a->Stats().datagrams_sent, 2u);
@@ -482,6 +484,7 @@ TEST(TransportSpec, OpensAUdpBusPortAndReportsABusyPort) {
         OpenTransport(fmt::format("udp:127.0.0.1:{},{}", free_port, holder->LocalPort()), &error);
   }
   ASSERT_NE(port, nullptr) << error;
+  holder->AddPeer(dynamic_cast<UdpBusPort&>(*port).LocalPort());
   const Frame f = MakeFrame(0x600, false, {0x01, 0x10, 0x27});
   ASSERT_TRUE(port->Send(f, 0));
   Frame got;
