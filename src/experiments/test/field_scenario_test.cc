@@ -338,3 +338,73 @@ TEST(FieldRunTest, Test1WithShortRowsHasACurveMetric) {
 
 }  // namespace
 }  // namespace ehsteer::experiments
+
+namespace ehsteer::experiments {
+namespace {
+
+// RunScenario streams the rows of a run without a field (CSV written as it goes, metrics summed
+// as rows go by, only the needed columns kept). The metrics must be the batch ones, exactly.
+TEST(StreamedRunTest, MetricsEqualTheBatchMetricsExactlyForConstantStepAndSineTargets) {
+  for (const std::string& setup : {std::string("constant"), std::string("step"), std::string("sine")}) {
+    SCOPED_TRACE(setup);
+    Scenario s = ParseScenario("", "built-in");
+    ApplySettings(s, {"target.kind=" + setup, "duration_s=6", "controller.tau_dt_s=0.15",
+                      "metrics.start_s=2", "target.start_s=1", "load.kind=coulomb", "load.force_n=800"});
+    TempDir dir;
+    RunOptions opt;
+    opt.out_dir = dir.path().string();
+    opt.plots = false;
+    const RunOutput out = RunScenario(s, opt);
+    const sim::SimResult batch = sim::RunSimulation(RepetitionConfig(s, 0));
+    const nlohmann::json expected = ComputeMetrics(s, batch);
+    for (const auto& [key, value] : expected.items()) {
+      EXPECT_EQ(out.doc["metrics"][key], value) << key;
+    }
+    // Every row is in the CSV: header + one per logged sample.
+    std::ifstream csv(out.csv_path);
+    std::size_t lines = 0;
+    for (std::string line; std::getline(csv, line);) ++lines;
+    EXPECT_EQ(lines, batch.series.t_s.size() + 1);
+  }
+}
+
+TEST(StreamedRunTest, ALongRunIsPlottedFromADecimatedCopyAndTheCsvKeepsEveryRow) {
+  Scenario s = ParseScenario("", "built-in");
+  ApplySettings(s, {"target.kind=constant", "target.offset_deg=3", "duration_s=260", "controller.tau_dt_s=0.15"});
+  TempDir dir;
+  RunOptions opt;
+  opt.out_dir = dir.path().string();
+  const RunOutput out = RunScenario(s, opt);
+  const auto count = [](const std::string& path) {
+    std::ifstream in(path);
+    std::size_t n = 0;
+    for (std::string line; std::getline(in, line);) ++n;
+    return n;
+  };
+  EXPECT_EQ(count(out.csv_path), 26001u + 1u);
+  ASSERT_TRUE(out.doc["outputs"].contains("plot_csv")) << out.doc["outputs"].dump();
+  const std::string plot_csv = out.doc["outputs"]["plot_csv"].get<std::string>();
+  EXPECT_LE(count(plot_csv), 20000u + 1u);
+  EXPECT_GE(count(plot_csv), 10000u);
+}
+
+TEST(StreamedRunTest, AHostileNameWritesOnlyInsideTheOutputFolder) {
+  EXPECT_EQ(OutputStem("../../x"), "_._.._x");
+  EXPECT_EQ(OutputStem("/etc/passwd"), "_etc_passwd");
+  EXPECT_EQ(OutputStem(".."), "_.");
+  EXPECT_EQ(OutputStem(std::string("a\0b", 3)), "a_b");
+  EXPECT_EQ(OutputStem(""), "unnamed");
+  Scenario s = ParseScenario("name = \"../../escaped\"\nduration_s = 2.5\n", "built-in");
+  TempDir dir;
+  const fs::path out_dir = dir.path() / "a" / "b";
+  RunOptions opt;
+  opt.out_dir = out_dir.string();
+  opt.plots = false;
+  const RunOutput out = RunScenario(s, opt);
+  EXPECT_EQ(fs::path(out.csv_path).parent_path(), out_dir);
+  EXPECT_EQ(fs::path(out.json_path).parent_path(), out_dir);
+  EXPECT_FALSE(fs::exists(dir.path() / "escaped.csv"));
+}
+
+}  // namespace
+}  // namespace ehsteer::experiments
