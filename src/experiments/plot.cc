@@ -171,6 +171,24 @@ void RenderScript(const std::string& output_path, const std::string& script) {
   }
 }
 
+// A label in a data block: data lines take only double-quoted strings (a single quote is an
+// ordinary character there), and gnuplot evaluates nothing in data (no backquotes, no escapes),
+// so a double quote becomes ' and a control character a space: one line, one field.
+std::string DataLabel(std::string_view text) {
+  std::string label = "\"";
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"') {
+      label += '\'';
+    } else if (u < 0x20 || u == 0x7F) {
+      label += ' ';
+    } else {
+      label += c;
+    }
+  }
+  return label + "\"";
+}
+
 std::string Header(const std::string& output_path) {
   return fmt::format("# Written by ehsteer experiments/plot. Re-render: gnuplot {}\n",
                      ShellQuote(output_path + ".gp"));
@@ -379,7 +397,7 @@ std::string BuildBarChartScript(const std::string& title, const std::string& yla
   // Data block: a quoted label, then one column per series; '?' marks a missing value.
   s += "$bars << EOD\n";
   for (std::size_t i = 0; i < labels.size(); ++i) {
-    s += GnuplotString(labels[i]);  // one line, single-quoted: never ends the block
+    s += DataLabel(labels[i]);
     for (std::size_t j = 0; j < values[i].size(); ++j) {
       const double v = values[i][j];
       s += std::isfinite(v) ? fmt::format(" {}", v) : std::string(" ?");

@@ -388,6 +388,25 @@ TEST(StreamedRunTest, ALongRunIsPlottedFromADecimatedCopyAndTheCsvKeepsEveryRow)
   EXPECT_GE(count(plot_csv), 10000u);
 }
 
+// A run whose model diverged used to fail with "values[118] = nan" (an index into a helper's
+// argument). It must name the signal and the time.
+TEST(StreamedRunTest, ADivergedRunNamesTheSignalAndTheTimeNotAnIndex) {
+  const Scenario s = ParseScenario("", "built-in");
+  sim::SimResult r;
+  r.series.t_s = {0.0, 0.01, 0.02};
+  r.series.target_deg = {0.0, 0.0, 0.0};
+  r.series.measured_deg = {0.0, 0.0, 0.0};
+  r.series.load_n = {0.0, std::nan(""), 0.0};
+  try {
+    ComputeMetrics(s, r);
+    FAIL() << "expected an error";
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("load_n = nan at t = 0.010 s"), std::string::npos) << what;
+    EXPECT_EQ(what.find("values["), std::string::npos) << what;
+  }
+}
+
 TEST(StreamedRunTest, AHostileNameWritesOnlyInsideTheOutputFolder) {
   EXPECT_EQ(OutputStem("../../x"), "_._.._x");
   EXPECT_EQ(OutputStem("/etc/passwd"), "_etc_passwd");

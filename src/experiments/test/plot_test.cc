@@ -119,8 +119,8 @@ TEST_F(PlotTest, BarChartWithErrorsDrawsWhiskersFromValueErrorPairs) {
                                                  {{1.0, 2.0}, {3.0, std::nan("")}}, "/tmp/x.svg",
                                                  {{0.1, 0.2}, {0.3, 0.4}});
   EXPECT_NE(script.find("set style histogram errorbars"), std::string::npos) << script;
-  EXPECT_NE(script.find("'a' 1 0.1 2 0.2\n"), std::string::npos) << script;
-  EXPECT_NE(script.find("'b' 3 0.3 ? 0\n"), std::string::npos) << script;  // no bar, no whisker
+  EXPECT_NE(script.find("\"a\" 1 0.1 2 0.2\n"), std::string::npos) << script;
+  EXPECT_NE(script.find("\"b\" 3 0.3 ? 0\n"), std::string::npos) << script;  // no bar, no whisker
   EXPECT_NE(script.find("using 2:3:xtic(1)"), std::string::npos) << script;
   EXPECT_NE(script.find("using 4:5 title"), std::string::npos) << script;
   EXPECT_THROW(BuildBarChartScript("t", "y", {"a"}, {"s"}, {{1.0}}, "/tmp/x.svg", {{0.1, 0.2}}), ConfigError);
@@ -236,8 +236,9 @@ TEST_F(PlotTest, HostileTextInNamesTitlesLabelsAndPathsRunsNothing) {
     EXPECT_NO_THROW(PlotXY(xy));
 
     const std::string bars = (folder / "bars.svg").string();
-    EXPECT_NO_THROW(RenderBarChart(bad, bad, {bad, "EOD", bad + "\nEOD"}, {bad, bad},
-                                   {{1.0, 2.0}, {3.0, 4.0}, {5.0, 6.0}}, bars));
+    EXPECT_NO_THROW(RenderBarChart(bad, bad, {bad, "EOD", bad + "\nEOD", "two words"}, {bad, bad},
+                                   {{1.0, 2.0}, {3.0, 4.0}, {5.0, 6.0}, {7.0, 8.0}}, bars));
+    EXPECT_NE(ReadFile(bars).find("two words"), std::string::npos) << "labels with spaces are drawn";
     EXPECT_FALSE(fs::exists(marker)) << "payload " << i << " ran a command";
     fs::remove(marker);
     EXPECT_FALSE(fs::exists(fs::current_path() / "PWNED")) << "payload " << i << " ran a command";
