@@ -6,6 +6,7 @@
 //   ehsteer identify deadtime [--scenario FILE] [--set key=value]...
 //   ehsteer keys [FILE]
 //   ehsteer bench [--json] [--seconds S] [--field-seconds S]
+//   ehsteer faults [--json] [--case ID]... [--list]
 //   ehsteer ecu|plant --config FILE --can1 SPEC --can2 SPEC [--duration S] [--sched-fifo] ...
 //   ehsteer tracker --config FILE --can1 SPEC [--duration S] [--sched-fifo] [--log FILE]
 //   ehsteer can decode FILE [--limit N]
@@ -23,6 +24,7 @@
 #include "apps/process_commands.h"
 #include "apps/can_commands.h"
 #include "common/error.h"
+#include "experiments/faults.h"
 #include "experiments/identify.h"
 #include "experiments/plot.h"
 #include "experiments/reproduce.h"
@@ -233,6 +235,13 @@ int main(int argc, char** argv) {
   bench->add_option("--field-seconds", bench_field_s,
                     "simulated seconds of the path-tracking field run (default 3600; 0 skips it)");
 
+  std::vector<std::string> fault_cases;
+  bool fault_list = false;
+  auto* faults = app.add_subcommand("faults", "inject every fault into the twin and print the reaction matrix");
+  faults->add_flag("--json", json, "print the matrix as one JSON object");
+  faults->add_option("--case", fault_cases, "run only this case (repeatable; see --list)");
+  faults->add_flag("--list", fault_list, "list the case ids");
+
   ehsteer::apps::CanCommands can_commands(app);
 
   try {
@@ -272,6 +281,24 @@ int main(int argc, char** argv) {
       Scenario s = LoadWithSettings(file, {});
       for (const auto& k : ListKeys(s)) std::cout << fmt::format("{:<40} {:<8} {}\n", k.key, k.type, k.value);
       return 0;
+    }
+    if (*faults) {
+      if (fault_list) {
+        for (const auto& id : FaultCaseIds()) std::cout << id << "\n";
+        return 0;
+      }
+      FaultMatrix m;
+      if (fault_cases.empty()) {
+        m = RunFaultMatrix();
+      } else {
+        for (const auto& id : fault_cases) m.rows.push_back(RunFaultCase(id));
+      }
+      if (json) {
+        std::cout << ToJson(m).dump(2) << std::endl;
+      } else {
+        PrintFaultMatrix(m, std::cout);
+      }
+      return m.passed() == static_cast<int>(m.rows.size()) ? 0 : 1;
     }
     if (*ecu_cmd) return ehsteer::apps::RunEcuProcess(proc, std::cout);
     if (*plant_cmd) return ehsteer::apps::RunPlantProcess(proc, std::cout);

@@ -183,6 +183,12 @@ std::optional<double> AngleFromRaw(std::int16_t raw) {
   return OptionalFromRaw(raw, kN2kI16Max, kAngleResolutionRad, 0.0);
 }
 
+/// A 1e-4 rad field within [-pi, pi] (31416 = pi rounded), or one of its special codes.
+bool AngleRawInPi(std::int16_t raw) {
+  constexpr std::int16_t kPiRaw = 31416;
+  return raw > kN2kI16Max || (raw >= -kPiRaw && raw <= kPiRaw);
+}
+
 std::optional<double> Negate(const std::optional<double>& v) {
   if (!v) return std::nullopt;
   return 0.0 - *v;
@@ -217,6 +223,15 @@ Frame Encode(const GnssPositionRapidUpdate& msg, std::uint8_t source, std::uint8
 DecodeResult<GnssPositionRapidUpdate> DecodeGnssPositionRapidUpdate(const Frame& frame) {
   if (const char* why = CheckExtended(frame, kGnssPositionPgn, 8)) {
     return Reject<GnssPositionRapidUpdate>(why);
+  }
+  // Range checks: a receiver that sends a latitude beyond the poles is broken, not "somewhere".
+  constexpr std::int32_t kLatRawMax = 900'000'000, kLonRawMax = 1'800'000'000;
+  const std::int32_t lat = GetI32(frame, 0), lon = GetI32(frame, 4);
+  if (lat <= kN2kI32Max && (lat < -kLatRawMax || lat > kLatRawMax)) {
+    return Reject<GnssPositionRapidUpdate>("latitude outside -90..90 deg");
+  }
+  if (lon <= kN2kI32Max && (lon < -kLonRawMax || lon > kLonRawMax)) {
+    return Reject<GnssPositionRapidUpdate>("longitude outside -180..180 deg");
   }
   GnssPositionRapidUpdate msg;
   msg.latitude_deg = OptionalFromRaw(GetI32(frame, 0), kN2kI32Max, kLatLonResolutionDeg, 0.0);
@@ -268,6 +283,13 @@ DecodeResult<VesselHeading> DecodeVesselHeading(const Frame& frame) {
   if (const char* why = CheckExtended(frame, kVesselHeadingPgn, 8)) {
     return Reject<VesselHeading>(why);
   }
+  const std::uint16_t heading_raw = GetU16(frame, 1);
+  if (heading_raw <= kN2kU16Max && heading_raw >= kHeadingRawFullTurn) {
+    return Reject<VesselHeading>("heading outside 0..2 pi");
+  }
+  if (!AngleRawInPi(GetI16(frame, 3)) || !AngleRawInPi(GetI16(frame, 5))) {
+    return Reject<VesselHeading>("deviation or variation outside -pi..pi");
+  }
   VesselHeading msg;
   msg.sid = frame.data[0];
   const auto heading = OptionalFromRaw(GetU16(frame, 1), kN2kU16Max, kAngleResolutionRad, 0.0);
@@ -294,6 +316,9 @@ Frame Encode(const Attitude& msg, std::uint8_t source, std::uint8_t priority) {
 
 DecodeResult<Attitude> DecodeAttitude(const Frame& frame) {
   if (const char* why = CheckExtended(frame, kAttitudePgn, 7)) return Reject<Attitude>(why);
+  if (!AngleRawInPi(GetI16(frame, 1)) || !AngleRawInPi(GetI16(frame, 3)) || !AngleRawInPi(GetI16(frame, 5))) {
+    return Reject<Attitude>("yaw, pitch or roll outside -pi..pi");
+  }
   Attitude msg;
   msg.sid = frame.data[0];
   const auto wire_yaw = AngleFromRaw(GetI16(frame, 1));

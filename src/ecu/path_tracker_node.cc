@@ -18,6 +18,20 @@ const char* ToString(TrackingLaw law) {
   return "?";
 }
 
+const char* ToString(TrackerFault f) {
+  switch (f) {
+    case TrackerFault::kNone: return "none";
+    case TrackerFault::kGnssRejected: return "GNSS frame rejected (out of range)";
+    case TrackerFault::kNonFiniteState: return "non-finite tracking state";
+  }
+  return "?";
+}
+
+void PathTrackerNode::Fail(TrackerFault f) {
+  if (status_.fault == TrackerFault::kNone) status_.fault = f;
+  ++status_.malformed_frames;
+}
+
 void PathTrackerConfig::Validate() const {
   RequireInRange("tracker.kp_per_m2", chained_form.kp_per_m2, 1e-6, 100.0);
   RequireInRange("tracker.kd_per_m", chained_form.kd_per_m, 1e-6, 100.0);
@@ -72,7 +86,7 @@ void PathTrackerNode::Tick(TimeNs now) {
       case can::kGnssPositionPgn: {
         const auto d = can::DecodeGnssPositionRapidUpdate(f);
         if (!d) {
-          ++status_.malformed_frames;
+          Fail(TrackerFault::kGnssRejected);
           break;
         }
         if (!d.value.latitude_deg || !d.value.longitude_deg) break;  // "not available"
@@ -88,7 +102,7 @@ void PathTrackerNode::Tick(TimeNs now) {
       case can::kVesselHeadingPgn: {
         const auto d = can::DecodeVesselHeading(f);
         if (!d) {
-          ++status_.malformed_frames;
+          Fail(TrackerFault::kGnssRejected);
           break;
         }
         if (!d.value.yaw_rad || d.value.reference != can::HeadingReference::kTrue) break;
@@ -100,7 +114,7 @@ void PathTrackerNode::Tick(TimeNs now) {
       case can::kSpeedPgn: {
         const auto d = can::DecodeSpeed(f);
         if (!d) {
-          ++status_.malformed_frames;
+          Fail(TrackerFault::kGnssRejected);
           break;
         }
         if (d.value.ground_speed_mps) speed_mps_ = *d.value.ground_speed_mps;
@@ -113,10 +127,17 @@ void PathTrackerNode::Tick(TimeNs now) {
   const bool fresh = have_position_ && have_heading_ &&
                      now - position_time_ <= config_.gnss_timeout_ns &&
                      now - heading_time_ <= config_.gnss_timeout_ns;
-  if (new_position && have_heading_ && !status_.finished) Update();
+  if (new_position && have_heading_ && !status_.finished && status_.fault == TrackerFault::kNone) Update();
+  if (!std::isfinite(east_m_) || !std::isfinite(north_m_) || !std::isfinite(yaw_rad_) ||
+      !std::isfinite(speed_mps_) || !std::isfinite(target_rad_) || !std::isfinite(status_.lateral_m) ||
+      !std::isfinite(status_.heading_error_rad)) {
+    if (status_.fault == TrackerFault::kNone) status_.fault = TrackerFault::kNonFiniteState;
+    target_rad_ = 0.0;
+  }
   // A law that cannot steer (heading error beyond 90 deg, inside the turn centre) hands back
   // to the operator rather than driving on straight.
-  status_.tracking = fresh && !status_.finished && status_.law_status != guidance::TrackerStatus::kSingular;
+  status_.tracking = fresh && !status_.finished && status_.fault == TrackerFault::kNone &&
+                     status_.law_status != guidance::TrackerStatus::kSingular;
   claim_.Tick(now);
   if (claim_.CanSend(now)) Send(now);
 }

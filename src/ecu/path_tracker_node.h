@@ -15,6 +15,10 @@
 // sets finished(); so does a law step the law cannot take (kSingular: heading error beyond
 // 90 deg), until a later position gives a valid step. Not tracking: Target Angle 0 deg, or
 // curvature 0 marked "not intended for steering". Claims its address (0x1C) before sending. Tick never throws.
+// Faults (latched for the node's lifetime, with a reason in status().fault): a GNSS frame its
+// decoder rejects (out of range: latitude beyond the poles, heading beyond 2 pi, ...) is a
+// broken receiver, and any non-finite value in the state or the steer angle is a broken
+// computation: either switches auto-steer off at once and keeps it off.
 #pragma once
 
 #include <cstdint>
@@ -35,6 +39,9 @@ namespace ehsteer::ecu {
 enum class TrackingLaw { kChainedForm, kPurePursuit, kStanley };
 const char* ToString(TrackingLaw law);
 
+enum class TrackerFault { kNone, kGnssRejected, kNonFiniteState };
+const char* ToString(TrackerFault f);
+
 struct PathTrackerConfig {
   TrackingLaw law = TrackingLaw::kChainedForm;
   guidance::ChainedFormParams chained_form;
@@ -49,7 +56,9 @@ struct PathTrackerConfig {
   std::uint8_t address = kPathTrackerAddress;
   can::Name name{.identity_number = 0x1C, .manufacturer_code = 0x7FC, .function = 0x83,
                  .device_class = 1, .self_configurable_address = false};
-  TimeNs gnss_timeout_ns = 500 * kNsPerMs;
+  /// Position or heading older than this: auto-steer off. 250 ms = 2.5 publication periods,
+  /// so the ECU blocks within 300 ms of the last GNSS frame (docs/faults.md).
+  TimeNs gnss_timeout_ns = 250 * kNsPerMs;
   double end_margin_m = 0.05;
   void Validate() const;
 };
@@ -62,6 +71,7 @@ struct PathTrackerStatus {
   double lateral_m = 0.0;     ///< of the rear-axle centre, from the received position
   double heading_error_rad = 0.0;
   guidance::TrackerStatus law_status = guidance::TrackerStatus::kOk;
+  TrackerFault fault = TrackerFault::kNone;
   std::uint64_t updates = 0;  ///< law steps run
   std::uint64_t malformed_frames = 0;
   std::uint64_t frames_sent = 0;
@@ -80,6 +90,7 @@ class PathTrackerNode {
  private:
   void Update();
   void Send(TimeNs now);
+  void Fail(TrackerFault f);
 
   PathTrackerConfig config_;
   guidance::Path path_;

@@ -11,6 +11,9 @@ void PvedNodeConfig::Validate() const {
     ThrowConfigError("pved.valve_number", fmt::format("{}", valve_number), "must be 0..15");
   }
   RequireInRange("pved.command_timeout_s", ToSeconds(command_timeout_ns), 0.01, 10.0);
+  if (poll_period_ns <= 0 || poll_period_ns >= command_timeout_ns) {
+    ThrowConfigError("pved.poll_period", fmt::format("{} ns", poll_period_ns), "must be in (0, command timeout)");
+  }
 }
 
 PvedNode::PvedNode(const PvedNodeConfig& config, can::CanPort& channel2)
@@ -46,7 +49,7 @@ void PvedNode::Tick(TimeNs now) {
     have_command_ = true;
     command_time_ = ts;
   }
-  timed_out_ = !have_command_ || now - command_time_ > config_.command_timeout_ns;
+  timed_out_ = !have_command_ || now - command_time_ + config_.poll_period_ns > config_.command_timeout_ns;
   if (timed_out_) {
     blocked_ = true;
     setpoint_ = 0;

@@ -1,8 +1,10 @@
 // The EHPV's digital actuator (PVED-CC) as a network node on channel 2.
 //   rx: Auxiliary Valve Command PGN 65072 + valve number -> spool command (set-point / 250)
 //   tx: Auxiliary Valve Estimated Flow PGN 65040 + valve number, every 100 ms
-// A command older than the timeout (300 ms default, CAN-DATABASE.md 9) blocks the valve on the
-// actuator's own authority, whatever the ECU does. Like every ISOBUS node it claims its address
+// No command for the timeout (300 ms default, CAN-DATABASE.md 9) blocks the valve on the
+// actuator's own authority, whatever the ECU does: the node polls every poll_period and blocks
+// at the last poll before the deadline, so the valve is blocked within the timeout of the last
+// command, never a poll later. Like every ISOBUS node it claims its address
 // (0x80 + valve number) before it sends its status.
 #pragma once
 
@@ -22,6 +24,7 @@ struct PvedNodeConfig {
   can::Name name{.identity_number = 0x80, .manufacturer_code = 0x7FE, .function = 0x81,
                  .device_class = 1, .self_configurable_address = false};
   TimeNs command_timeout_ns = 300 * kNsPerMs;
+  TimeNs poll_period_ns = 1 * kNsPerMs;  ///< how often Tick is called (the actuator's loop)
   void Validate() const;
 };
 

@@ -1,5 +1,6 @@
 #include "ecu/steering_ecu.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "can/j1939.h"
@@ -8,6 +9,10 @@
 #include "common/units.h"
 
 namespace ehsteer::ecu {
+
+namespace {
+constexpr double kEndStopMarginDeg = 1.0;  // within this of max_steer_angle_deg: at the stop
+}  // namespace
 
 void SteeringEcuConfig::Validate() const {
   controller.Validate();
@@ -22,6 +27,44 @@ void SteeringEcuConfig::Validate() const {
   RequireInRange("ecu.wheelbase_m", wheelbase_m, 0.5, 10.0);
   RequireInRange("ecu.max_steer_angle_deg", max_steer_angle_deg, 1.0, 80.0);
   RequireInRange("ecu.guidance_timeout_s", ToSeconds(guidance_timeout_ns), 0.01, 10.0);
+  RequireInRange("ecu.vt_timeout_s", ToSeconds(vt_timeout_ns), 0.01, 10.0);
+  // A deadline must leave time to detect: the check runs once per period, the frame needs
+  // kBlockAllowanceNs.
+  const TimeNs reaction = control_period_ns + kBlockAllowanceNs;
+  const std::pair<const char*, TimeNs> deadlines[] = {{"ecu.target_timeout_s", target_timeout_ns},
+                                                      {"ecu.wheel_angle_timeout_s", wheel_angle_timeout_ns},
+                                                      {"ecu.guidance_timeout_s", guidance_timeout_ns},
+                                                      {"ecu.vt_timeout_s", vt_timeout_ns}};
+  for (const auto& [key, t] : deadlines) {
+    if (t <= reaction) {
+      ThrowConfigError(key, fmt::format("{}", ToSeconds(t)),
+                       fmt::format("must exceed ecu.control_period_s + {} ms = {} s (the reaction time)",
+                                   kBlockAllowanceNs / kNsPerMs, ToSeconds(reaction)));
+    }
+  }
+  if (vt_address > can::kMaxClaimableAddress) {
+    ThrowConfigError("ecu.vt_address", fmt::format("{}", vt_address), "must be 0..253");
+  }
+  if (target_source_address > can::kMaxClaimableAddress) {
+    ThrowConfigError("ecu.target_source_address", fmt::format("{}", target_source_address), "must be 0..253");
+  }
+  RequireInRange("ecu.plausibility_motion_deg", plausibility_motion_deg, 0.0, 90.0);
+  RequireInRange("ecu.plausibility_fraction", plausibility_fraction, 0.0, 1.0);
+}
+
+void ClaimTable::OnFrame(const can::Frame& f) {
+  if (!f.extended || can::PgnOf(f.id) != can::kAddressClaimedPgn) return;
+  const auto claim = can::DecodeAddressClaimed(f);
+  if (!claim) return;
+  const std::uint64_t name = can::EncodeName(claim.value.name);
+  const std::uint8_t source = can::SourceOf(f.id);
+  if (source <= can::kMaxClaimableAddress && held_[source] && name_[source] < name) return;  // loses
+  for (std::size_t a = 0; a < held_.size(); ++a) {
+    if (held_[a] && name_[a] == name) held_[a] = false;  // a NAME holds one address
+  }
+  if (source > can::kMaxClaimableAddress) return;  // Cannot Claim: it holds none now
+  held_[source] = true;
+  name_[source] = name;
 }
 
 const char* ToString(CommandSource s) {
@@ -47,6 +90,10 @@ const char* ToString(EcuFault f) {
     case EcuFault::kNonFiniteInput: return "non-finite input";
     case EcuFault::kGuidanceTimeout: return "guidance command timed out";
     case EcuFault::kAddressLost: return "address lost (cannot claim)";
+    case EcuFault::kTargetOutOfRange: return "target angle out of range";
+    case EcuFault::kVtTimeout: return "VT switch timed out";
+    case EcuFault::kWheelAngleFrozen: return "wheel angle does not follow the valve";
+    case EcuFault::kWheelAngleWrongDirection: return "wheel angle moves against the valve";
   }
   return "?";
 }
@@ -66,28 +113,45 @@ void SteeringEcu::Drain() {
   TimeNs ts = 0;
   while (ch1_->Receive(f, ts)) {
     claim1_.OnFrame(f, ts);
+    claims1_.OnFrame(f);
     if (f.extended) {
       if (can::PgnOf(f.id) != can::kGuidanceSystemCommandPgn) continue;
       const std::uint8_t dst = can::DestinationOf(f.id);
       if (dst != claim1_.address() && dst != can::kGlobalAddress) continue;
+      const std::uint8_t src = can::SourceOf(f.id);
+      if (!Accepted(src)) {
+        ++status_.rejected_frames;
+        continue;
+      }
       const auto g = can::DecodeGuidanceSystemCommand(f);
       if (!g) {
         ++status_.malformed_frames;
         continue;
       }
+      const bool intended = g.value.status == can::CurvatureCommandStatus::kIntendedForSteering;
+      if (src == config_.vt_address) {  // the operator's switch (thesis VT), in either mode
+        vt_switch_seen_ = true;
+        vt_on_ = intended;
+        vt_time_ = ts;
+        continue;
+      }
+      if (config_.command_source != CommandSource::kGuidance) {
+        ++status_.rejected_frames;  // only the VT's switch counts in Target Angle mode
+        continue;
+      }
       have_guidance_ = true;
       guidance_time_ = ts;
-      guidance_intended_ = g.value.status == can::CurvatureCommandStatus::kIntendedForSteering;
-      if (config_.command_source == CommandSource::kGuidance) {
-        const double kappa = g.value.curvature_per_km.value_or(0.0) * 1e-3;  // 1/m, + left
-        guidance_angle_deg_ = RadToDeg(std::atan(config_.wheelbase_m * kappa));
-        if (!g.value.curvature_per_km) guidance_intended_ = false;
-      } else {
-        vt_switch_seen_ = true;  // the thesis's VT: a Guidance System Command as on/off switch
-      }
+      guidance_intended_ = intended;
+      const double kappa = g.value.curvature_per_km.value_or(0.0) * 1e-3;  // 1/m, + left
+      guidance_angle_deg_ = RadToDeg(std::atan(config_.wheelbase_m * kappa));
+      if (!g.value.curvature_per_km) guidance_intended_ = false;
       continue;
     }
     if (f.id != can::kTargetAngleId) continue;  // not ours
+    if (!Accepted(config_.target_source_address)) {
+      ++status_.rejected_frames;
+      continue;
+    }
     const auto d = can::DecodeTargetAngle(f);
     if (!d) {
       ++status_.malformed_frames;
@@ -121,9 +185,26 @@ void SteeringEcu::Drain() {
   }
 }
 
-bool SteeringEcu::Engaged() const {
-  if (config_.command_source == CommandSource::kGuidance) return guidance_intended_;
-  return auto_steer_on_ && (!vt_switch_seen_ || guidance_intended_);
+bool SteeringEcu::Accepted(std::uint8_t source) const {
+  if (source == config_.address || !claims1_.Claimed(source)) return false;
+  if (config_.accept_names.empty()) return true;
+  const std::uint64_t name = claims1_.NameAt(source);
+  for (const std::uint64_t n : config_.accept_names) {
+    if (n == name) return true;
+  }
+  return false;
+}
+
+bool SteeringEcu::Stale(TimeNs now, TimeNs last, TimeNs timeout) const {
+  return now - last > timeout - config_.control_period_ns - kBlockAllowanceNs;
+}
+
+bool SteeringEcu::Engaged(TimeNs now) const {
+  const bool source_on =
+      config_.command_source == CommandSource::kGuidance ? guidance_intended_ : auto_steer_on_;
+  // Once a VT has been heard, it must say "on" and keep saying it.
+  const bool vt_ok = !vt_switch_seen_ || (vt_on_ && !Stale(now, vt_time_, config_.vt_timeout_ns));
+  return source_on && vt_ok;
 }
 
 bool SteeringEcu::Claimed(TimeNs now) const { return claim1_.CanSend(now) && claim2_.CanSend(now); }
@@ -134,13 +215,14 @@ EcuFault SteeringEcu::CheckInputs(TimeNs now) const {
     return EcuFault::kAddressLost;
   }
   if (config_.command_source == CommandSource::kGuidance) {
-    if (!have_guidance_ || now - guidance_time_ > config_.guidance_timeout_ns) {
+    if (!have_guidance_ || Stale(now, guidance_time_, config_.guidance_timeout_ns)) {
       return EcuFault::kGuidanceTimeout;
     }
-  } else if (!have_target_ || now - target_time_ > config_.target_timeout_ns) {
+  } else if (!have_target_ || Stale(now, target_time_, config_.target_timeout_ns)) {
     return EcuFault::kTargetTimeout;
   }
-  if (!have_angle_ || now - angle_time_ > config_.wheel_angle_timeout_ns) {
+  if (vt_switch_seen_ && Stale(now, vt_time_, config_.vt_timeout_ns)) return EcuFault::kVtTimeout;
+  if (!have_angle_ || Stale(now, angle_time_, config_.wheel_angle_timeout_ns)) {
     return EcuFault::kWheelAngleTimeout;
   }
   if (!angle_available_) return EcuFault::kWheelAngleNotAvailable;
@@ -150,16 +232,62 @@ EcuFault SteeringEcu::CheckInputs(TimeNs now) const {
   if (std::fabs(status_.measured_deg) > config_.max_wheel_angle_deg) {
     return EcuFault::kWheelAngleOutOfRange;
   }
+  // A Target Angle beyond the steering's range is a broken source, not a command to clamp.
+  if (config_.command_source == CommandSource::kTargetAngle &&
+      std::fabs(status_.target_deg) > config_.max_steer_angle_deg) {
+    return EcuFault::kTargetOutOfRange;
+  }
   return EcuFault::kNone;
+}
+
+EcuFault SteeringEcu::CheckPlausibility(double dt_s, int setpoint) {
+  if (config_.plausibility_motion_deg <= 0.0) return EcuFault::kNone;
+  const auto& k = config_.controller;
+  // The wheel answers a set-point only after the valve's dead time (controller.tau_dt_s):
+  // compare it with the set-point of that long ago, from a ring of past control steps.
+  sp_history_[sp_head_] = setpoint;
+  sp_head_ = (sp_head_ + 1) % sp_history_.size();
+  const int lag = std::clamp(static_cast<int>(std::lround(k.tau_dt_s / ToSeconds(config_.control_period_ns))), 0,
+                             static_cast<int>(sp_history_.size()) - 1);
+  const int delayed = sp_history_[(sp_head_ + sp_history_.size() - 1 - static_cast<std::size_t>(lag)) % sp_history_.size()];
+  // The rate the valve should give (the inverse valve transform read forwards), + = left.
+  const int left = config_.extend_is_left ? delayed : -delayed;
+  const double mag = std::abs(left);
+  const double rate = mag > k.transform_a ? std::log(mag / k.transform_a) / k.transform_b_per_deg_s : 0.0;
+  const double step = (left > 0 ? rate : -rate) * dt_s;
+  // Against its end stop the wheel cannot follow: no check there.
+  const bool at_stop = std::fabs(status_.measured_deg) >= config_.max_steer_angle_deg - kEndStopMarginDeg &&
+                       (step > 0) == (status_.measured_deg > 0);
+  if (!window_open_ || at_stop || (step != 0.0 && predicted_deg_ != 0.0 && (step > 0) != (predicted_deg_ > 0))) {
+    window_open_ = true;  // a new window at every reversal of the command
+    predicted_deg_ = 0.0;
+    window_start_deg_ = status_.measured_deg;
+  }
+  predicted_deg_ += step;
+  if (std::fabs(predicted_deg_) < config_.plausibility_motion_deg) return EcuFault::kNone;
+  const double moved = (status_.measured_deg - window_start_deg_) * (predicted_deg_ > 0 ? 1.0 : -1.0);
+  const double wanted = std::fabs(predicted_deg_);
+  window_open_ = false;
+  if (moved >= config_.plausibility_fraction * wanted) return EcuFault::kNone;
+  return moved <= -config_.plausibility_fraction * wanted ? EcuFault::kWheelAngleWrongDirection
+                                                          : EcuFault::kWheelAngleFrozen;
 }
 
 void SteeringEcu::Control(TimeNs now) {
   const double dt = last_control_ < 0 ? ToSeconds(config_.control_period_ns)
                                       : ToSeconds(now - last_control_);
   last_control_ = now;
-  const EcuFault fault = CheckInputs(now);
-  const bool engaged = Engaged();
-  const bool command_lost = fault == EcuFault::kTargetTimeout || fault == EcuFault::kGuidanceTimeout;
+  EcuFault fault = CheckInputs(now);
+  // The set-point the valve had during the last period against what the wheel did meanwhile.
+  if (fault == EcuFault::kNone && status_.state == EcuState::kActive) {
+    fault = CheckPlausibility(dt, status_.setpoint);
+  } else if (status_.state != EcuState::kActive) {
+    window_open_ = false;
+    sp_history_.fill(0);
+  }
+  const bool engaged = Engaged(now);
+  const bool command_lost = fault == EcuFault::kTargetTimeout || fault == EcuFault::kGuidanceTimeout ||
+                            fault == EcuFault::kVtTimeout;
   if (config_.command_source == CommandSource::kGuidance) status_.target_deg = guidance_angle_deg_;
   status_.limited = std::fabs(status_.target_deg) > config_.max_steer_angle_deg;
 
@@ -201,6 +329,7 @@ void SteeringEcu::Control(TimeNs now) {
   }
   status_.setpoint = setpoint;
   if (!claim2_.CanSend(now)) return;  // no address (yet, or any more): send nothing at all
+  last_address2_ = claim2_.address();
   const can::Frame frame =
       can::Encode(can::AuxValveCommandFromSetPoint(setpoint, config_.valve_number), claim2_.address());
   if (ch2_->Send(frame, now)) {
@@ -234,7 +363,9 @@ void SteeringEcu::SendMachineStatus(TimeNs now) {
   switch (status_.fault) {
     case EcuFault::kNone: m.exit_reason = can::GuidanceExitReason::kAllClear; break;
     case EcuFault::kTargetTimeout:
-    case EcuFault::kGuidanceTimeout: m.exit_reason = can::GuidanceExitReason::kRemoteCommandTimeout; break;
+    case EcuFault::kGuidanceTimeout:
+    case EcuFault::kVtTimeout: m.exit_reason = can::GuidanceExitReason::kRemoteCommandTimeout; break;
+    case EcuFault::kTargetOutOfRange:
     case EcuFault::kWheelAngleOutOfRange: m.exit_reason = can::GuidanceExitReason::kOutOfRange; break;
     default: m.exit_reason = can::GuidanceExitReason::kFunctionFault; break;
   }
@@ -250,12 +381,27 @@ void SteeringEcu::SendMachineStatus(TimeNs now) {
 void SteeringEcu::Tick(TimeNs now) {
   if (!started_) {  // the claim goes out before anything else
     started_ = true;
+    // Ask every node for its claim (from the null address, as J1939-81 allows before one's
+    // own claim): senders that claimed before we started are known at once.
+    ch1_->Send(can::Encode(can::Request{can::kAddressClaimedPgn}, can::kNullAddress), now);
     claim1_.Start(now);
     claim2_.Start(now);
   }
   Drain();
   claim1_.Tick(now);
   claim2_.Tick(now);
+  if (claim2_.state() == can::AddressClaimer::State::kCannotClaim && !block_sent_on_loss_ &&
+      last_address2_ != can::kNullAddress) {
+    // Lost channel 2's address: the last word there is "block", or the actuator would hold
+    // the last set-point until its own timeout.
+    block_sent_on_loss_ = true;
+    status_.setpoint = 0;
+    if (ch2_->Send(can::Encode(can::AuxValveCommandFromSetPoint(0, config_.valve_number), last_address2_), now)) {
+      ++status_.commands_sent;
+    } else {
+      ++status_.tx_failures;
+    }
+  }
   if (now >= next_status_) {
     next_status_ = now + Schedule(MessageId::kGuidanceMachineStatus).period_ns;
     SendMachineStatus(now);

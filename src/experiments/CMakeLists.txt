@@ -1,5 +1,5 @@
 add_library(ehsteer_experiments STATIC
-  metrics.cc plot.cc report.cc scenario.cc identify.cc runner.cc reproduce.cc)
+  metrics.cc plot.cc report.cc scenario.cc identify.cc runner.cc reproduce.cc faults.cc)
 target_link_libraries(ehsteer_experiments PUBLIC ehsteer_sim nlohmann_json::nlohmann_json
                       PRIVATE PkgConfig::TOMLPP)
 

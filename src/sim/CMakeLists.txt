@@ -1,4 +1,4 @@
-add_library(ehsteer_sim STATIC target_profile.cc hil_simulation.cc field.cc)
+add_library(ehsteer_sim STATIC target_profile.cc hil_simulation.cc field.cc fault_injection.cc)
 target_link_libraries(ehsteer_sim PUBLIC ehsteer_ecu ehsteer_plant)
 
 ehsteer_add_tests(sim_tests

@@ -84,25 +84,38 @@ constexpr TimeNs kNodeTickNs = 1 * kNsPerMs;  // nodes are serviced every millis
 
 // The path tracker's role in the rig tests: sends the test signal as Target Angle (10 ms), or,
 // for an ECU in steer-ready mode, as Guidance System Command curvature (100 ms, ISO 11783-7).
+// Like every ISOBUS node it claims its address first (the path tracker's, 0x1C, with the
+// tracker's NAME) and sends nothing before the claim has stood 250 ms or after losing it.
+// Reengage(t) is the operator's "off, then on": auto-steer off for kReengageOffNs, then on.
 class TargetSourceNode {
  public:
+  static constexpr TimeNs kReengageOffNs = 200 * kNsPerMs;  ///< two guidance periods
   TargetSourceNode(const TargetProfile& profile, const ecu::SteeringEcuConfig& ecu, can::CanPort& ch1)
-      : profile_(profile), ecu_(ecu), ch1_(&ch1) {}
+      : profile_(profile), ecu_(ecu), ch1_(&ch1), claim_(ecu::PathTrackerConfig{}.name, ecu.target_source_address, ch1) {}
+  void Reengage(TimeNs now) { off_until_ = now + kReengageOffNs; }
   void Tick(TimeNs now) {
-    if (now < next_) return;
+    if (!started_) {
+      started_ = true;
+      claim_.Start(now);
+    }
+    can::Frame f;
+    TimeNs ts = 0;
+    while (ch1_->Receive(f, ts)) claim_.OnFrame(f, ts);
+    claim_.Tick(now);
+    if (!claim_.CanSend(now) || now < next_) return;
     const double target = profile_.At(ToSeconds(now));
+    const bool on = now >= off_until_;
     if (ecu_.command_source == ecu::CommandSource::kGuidance) {
       next_ = now + ecu::Schedule(ecu::MessageId::kGuidanceSystemCommand).period_ns;
       const double kappa_per_km = 1e3 * std::tan(DegToRad(target)) / ecu_.wheelbase_m;
-      ch1_->Send(can::Encode(can::GuidanceSystemCommand{kappa_per_km,
-                                                        can::CurvatureCommandStatus::kIntendedForSteering},
-                             ecu::kPathTrackerAddress, ecu_.address),
-                 now);
+      const auto status = on ? can::CurvatureCommandStatus::kIntendedForSteering
+                             : can::CurvatureCommandStatus::kNotIntendedForSteering;
+      ch1_->Send(can::Encode(can::GuidanceSystemCommand{kappa_per_km, status}, claim_.address(), ecu_.address), now);
       return;
     }
     next_ = now + ecu::Schedule(ecu::MessageId::kTargetAngle).period_ns;
     can::TargetAngle msg;
-    msg.auto_steer_on = true;
+    msg.auto_steer_on = on;
     msg.target_angle_deg = target;
     ch1_->Send(can::Encode(msg), now);
   }
@@ -111,28 +124,44 @@ class TargetSourceNode {
   TargetProfile profile_;
   ecu::SteeringEcuConfig ecu_;
   can::CanPort* ch1_;
+  can::AddressClaimer claim_;
+  bool started_ = false;
   TimeNs next_ = 0;
+  TimeNs off_until_ = 0;
 };
 
+namespace {
+// With EPS steering the directional valve is off and the EHPV moves nothing: the ECU's check
+// of wheel motion against its valve command does not apply.
+ecu::SteeringEcuConfig EcuConfigFor(const SimConfig& c) {
+  ecu::SteeringEcuConfig e = c.ecu;
+  if (c.system == SteeringSystem::kEps) e.plausibility_motion_deg = 0.0;
+  return e;
+}
+}  // namespace
+
 HilRig::HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& bus2, bool with_ecu,
-               bool with_tracker)
+               bool with_tracker, PortInterposer* interposer)
     : config_(config),
       ehpv_(config.system == SteeringSystem::kEhpv),
+      interposer_(interposer),
       target_port_(bus1),
       eps_port_(bus1),
       pved_port_(bus2),
       sensor_port_(bus2),
+      sensor_tx_(&PortFor(NodeRole::kSensor, sensor_port_)),
       plant_(config.plant),
-      target_(std::make_unique<TargetSourceNode>(config.target, config.ecu, target_port_)),
-      pved_(config.pved, pved_port_),
-      eps_(config.eps, eps_port_),
+      target_(std::make_unique<TargetSourceNode>(config.target, config.ecu, PortFor(NodeRole::kTargetSource, target_port_))),
+      pved_(config.pved, PortFor(NodeRole::kPved, pved_port_)),
+      eps_(config.eps, PortFor(NodeRole::kEps, eps_port_)),
       dt_ns_(static_cast<TimeNs>(std::llround(config.plant_step_s * 1e9))),
       ecu_phase_ns_(FromSeconds(config.ecu_phase_s)) {
   config.Validate();
   if (with_ecu) {
     ecu_port1_ = std::make_unique<can::VirtualBusPort>(bus1);
     ecu_port2_ = std::make_unique<can::VirtualBusPort>(bus2);
-    ecu_ = std::make_unique<ecu::SteeringEcu>(config.ecu, *ecu_port1_, *ecu_port2_);
+    ecu_ = std::make_unique<ecu::SteeringEcu>(EcuConfigFor(config), PortFor(NodeRole::kEcuChannel1, *ecu_port1_),
+                                              PortFor(NodeRole::kEcuChannel2, *ecu_port2_));
   }
   plant_.SetAngle(config.initial_angle_deg);
   in_.pump_flow_lpm = config.pump_flow_lpm;
@@ -165,11 +194,12 @@ HilRig::HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& 
   }
   tractor_ = std::make_unique<vehicle::Tractor>(field.tractor, start);
   gnss_port_ = std::make_unique<can::VirtualBusPort>(bus1);
-  gnss_ = std::make_unique<ecu::GnssNode>(field.gnss, frame, *gnss_port_);
+  gnss_ = std::make_unique<ecu::GnssNode>(field.gnss, frame, PortFor(NodeRole::kGnss, *gnss_port_));
   external_tracker_ = !path.empty() && !with_tracker;
   if (!path.empty() && with_tracker) {
     tracker_port_ = std::make_unique<can::VirtualBusPort>(bus1);
-    tracker_ = std::make_unique<ecu::PathTrackerNode>(TrackerConfigFor(config), path, frame, *tracker_port_);
+    tracker_ = std::make_unique<ecu::PathTrackerNode>(TrackerConfigFor(config), path, frame,
+                                                      PortFor(NodeRole::kTracker, *tracker_port_));
   }
 }
 
@@ -215,6 +245,12 @@ void HilRig::ServiceField(TimeNs now) {
 
 HilRig::~HilRig() = default;
 
+can::CanPort& HilRig::PortFor(NodeRole role, can::CanPort& port) {
+  return interposer_ ? interposer_->Wrap(role, port) : port;
+}
+
+void HilRig::Reengage(TimeNs now) { target_->Reengage(now); }
+
 void HilRig::ServiceNodes(TimeNs now) {
   if (tractor_) ServiceField(now);
   if (!tracker_ && !external_tracker_) target_->Tick(now);
@@ -234,7 +270,7 @@ const plant::SteeringPlantOutputs& HilRig::StepPlant(TimeNs now) {
   if (o.new_sample) {
     can::SteeredWheelAngle msg;
     msg.wheel_angle_deg = o.measured_angle_deg;
-    sensor_port_.Send(can::Encode(msg), now);
+    sensor_tx_->Send(can::Encode(msg), now);
   }
   return o;
 }

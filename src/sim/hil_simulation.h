@@ -99,6 +99,17 @@ struct SimResult {
   double wall_time_s = 0.0;
 };
 
+/// The rig's nodes, by role, for a PortInterposer.
+enum class NodeRole { kTargetSource, kSensor, kPved, kEps, kGnss, kTracker, kEcuChannel1, kEcuChannel2 };
+
+/// Sees each node's port when the rig is built and may hand the node a wrapper instead (fault
+/// injection, sim/fault_injection.h). The wrapper must outlive the rig.
+class PortInterposer {
+ public:
+  virtual ~PortInterposer() = default;
+  virtual can::CanPort& Wrap(NodeRole role, can::CanPort& port) = 0;
+};
+
 /// Everything of the rig but the buses (and, optionally, the steering ECU): target source,
 /// PVED-CC, EPS module, sensor and the plant. The in-process simulation and the real-time plant
 /// process (`ehsteer plant`) drive the same rig. Call ServiceNodes every millisecond and
@@ -110,7 +121,7 @@ class HilRig {
   /// field path, the path tracker runs here (false: another process tracks; this rig then sends
   /// no target at all and logs the target as NaN).
   HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& bus2, bool with_ecu,
-         bool with_tracker = true);
+         bool with_tracker = true, PortInterposer* interposer = nullptr);
   ~HilRig();
   void ServiceNodes(TimeNs now);
   const plant::SteeringPlantOutputs& StepPlant(TimeNs now);
@@ -129,13 +140,19 @@ class HilRig {
   /// Field test with a path: the tracker has reached its end.
   bool Finished() const;
   double distance_m() const { return distance_m_; }
+  /// The operator's "auto-steer off, then on" through the rig's target source (the way to
+  /// clear a latched fault; ecu/steering_ecu.h). No effect on a field run's path tracker.
+  void Reengage(TimeNs now);
 
  private:
   void ServiceField(TimeNs now);
+  can::CanPort& PortFor(NodeRole role, can::CanPort& port);
 
   SimConfig config_;
   bool ehpv_;
+  PortInterposer* interposer_;
   can::VirtualBusPort target_port_, eps_port_, pved_port_, sensor_port_;
+  can::CanPort* sensor_tx_;
   std::unique_ptr<can::VirtualBusPort> ecu_port1_, ecu_port2_;
   plant::SteeringPlant plant_;
   std::unique_ptr<TargetSourceNode> target_;
