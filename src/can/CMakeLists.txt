@@ -13,6 +13,7 @@ ehsteer_add_tests(can_tests
     test/candump_log_test.cc
     test/j1939_test.cc
     test/messages_test.cc
+    test/gnss_range_test.cc
     test/pcap_writer_test.cc
     test/virtual_bus_test.cc
   LIBS ehsteer_can ehsteer_counting_allocator)

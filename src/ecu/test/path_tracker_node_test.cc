@@ -343,21 +343,21 @@ TEST(PathTrackerNodeTest, RunsTheLawOncePerReceivedPosition) {
 // ---------------------------------------------------------------------------------------------
 // Timeouts and the end of the path
 
-TEST(PathTrackerNodeTest, SwitchesAutoSteerOffWhenGnssStopsFor500Ms) {
+TEST(PathTrackerNodeTest, SwitchesAutoSteerOffWhenGnssStopsFor250Ms) {
   TrackerRig rig(PathTrackerConfig{}, StraightEast());
   rig.RunWithPose(2 * kNsPerS, kLeftOfPath);  // last frames sent at 1.9 s
   const TimeNs last_sent = 1900 * kNsPerMs;
   ASSERT_TRUE(rig.status().tracking);
-  rig.RunUntil(last_sent + 495 * kNsPerMs);
-  EXPECT_TRUE(rig.status().tracking) << "still fresh 495 ms after the last frame";
+  rig.RunUntil(last_sent + 245 * kNsPerMs);
+  EXPECT_TRUE(rig.status().tracking) << "still fresh 245 ms after the last frame";
   EXPECT_TRUE(rig.last_target().msg.auto_steer_on);
-  rig.RunUntil(last_sent + 505 * kNsPerMs);
-  EXPECT_FALSE(rig.status().tracking) << "stale 505 ms after the last frame";
+  rig.RunUntil(last_sent + 255 * kNsPerMs);
+  EXPECT_FALSE(rig.status().tracking) << "stale 255 ms after the last frame";
   rig.RunUntil(3 * kNsPerS);
   for (const auto& t : rig.target_angles()) {
-    if (t.ts < last_sent + 500 * kNsPerMs) {
+    if (t.ts < last_sent + 250 * kNsPerMs) {
       EXPECT_TRUE(t.msg.auto_steer_on) << "t = " << ToSeconds(t.ts);
-    } else if (t.ts > last_sent + 510 * kNsPerMs) {
+    } else if (t.ts > last_sent + 260 * kNsPerMs) {
       EXPECT_FALSE(t.msg.auto_steer_on) << "t = " << ToSeconds(t.ts);
       EXPECT_EQ(t.msg.target_angle_deg, 0.0) << "t = " << ToSeconds(t.ts);
     }
@@ -539,7 +539,7 @@ TEST(PathTrackerNodeTest, NamesItsLaws) {
 // ---------------------------------------------------------------------------------------------
 // Bad frames and bad configuration
 
-TEST(PathTrackerNodeTest, CountsMalformedFramesAndIgnoresThem) {
+TEST(PathTrackerNodeTest, CountsMalformedFramesUsesNoneAndDisengagesWithTheReason) {
   TrackerRig rig(PathTrackerConfig{}, StraightEast());
   rig.RunWithPose(kNsPerS, kLeftOfPath);
   const auto updates = rig.status().updates;
@@ -564,6 +564,26 @@ TEST(PathTrackerNodeTest, CountsMalformedFramesAndIgnoresThem) {
   rig.RunUntil(rig.now() + 5 * kNsPerMs);
   EXPECT_EQ(rig.status().malformed_frames, 3u);
   EXPECT_EQ(rig.status().updates, updates);
+  EXPECT_EQ(rig.status().fault, TrackerFault::kGnssRejected);
+  EXPECT_FALSE(rig.status().tracking);
+}
+
+TEST(PathTrackerNodeTest, AnOutOfRangeLatitudeSwitchesAutoSteerOffAtOnceAndForGood) {
+  TrackerRig rig(PathTrackerConfig{}, StraightEast());
+  rig.RunWithPose(kNsPerS, kLeftOfPath);
+  ASSERT_TRUE(rig.status().tracking);
+  can::Frame bad = rig.PositionFrame(kLeftOfPath);
+  const std::int32_t lat = -1'490'000'000;  // -149 deg: decoded before, NaN in the local frame
+  for (int i = 0; i < 4; ++i) bad.data[i] = static_cast<std::uint8_t>(static_cast<std::uint32_t>(lat) >> (8 * i));
+  rig.gnss().Send(bad, rig.now());
+  rig.RunUntil(rig.now() + 15 * kNsPerMs);
+  EXPECT_EQ(rig.status().fault, TrackerFault::kGnssRejected);
+  EXPECT_FALSE(rig.last_target().msg.auto_steer_on);
+  EXPECT_TRUE(std::isfinite(rig.status().lateral_m));
+  rig.RunWithPose(rig.now() + kNsPerS, kLeftOfPath);  // good frames again: stays off (latched)
+  EXPECT_FALSE(rig.status().tracking);
+  EXPECT_FALSE(rig.last_target().msg.auto_steer_on);
+  EXPECT_STREQ(ToString(TrackerFault::kGnssRejected), "GNSS frame rejected (out of range)");
 }
 
 TEST(PathTrackerNodeTest, IgnoresAPositionThatIsNotAvailable) {

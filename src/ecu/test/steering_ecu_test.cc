@@ -7,6 +7,8 @@
 #include "can/j1939.h"
 #include "can/messages.h"
 #include "can/virtual_bus.h"
+#include "common/error.h"
+#include "ecu/path_tracker_node.h"
 
 namespace ehsteer::ecu {
 namespace {
@@ -21,7 +23,10 @@ class SteeringEcuFixture : public ::testing::Test {
         ecu2_(bus2_),
         tester1_(bus1_),
         tester2_(bus2_),
-        ecu_(SteeringEcuConfig{}, ecu1_, ecu2_) {}
+        ecu_(SteeringEcuConfig{}, ecu1_, ecu2_) {
+    // The target source holds its address, as every sender must (ISO 11783-5).
+    tester1_.Send(can::Encode(can::AddressClaimed{PathTrackerConfig{}.name}, kPathTrackerAddress), now_);
+  }
 
   static can::VirtualBusParams Params(int rate, int ch) {
     can::VirtualBusParams p;
@@ -129,7 +134,7 @@ TEST_F(SteeringEcuFixture, FaultClearsWhenTheOperatorSwitchesOff) {
 }
 
 TEST_F(SteeringEcuFixture, AnswersWithGuidanceMachineStatusEvery100Ms) {
-  Run(1250, true, true, 0.0, 2.0);  // the first 250 ms are the address-claim contention time
+  Run(1250, true, true, 2.0, 2.0);  // the first 250 ms are the address-claim contention time
   EXPECT_NEAR(status_frames_, 10, 1);
   EXPECT_EQ(last_status_.steering_system_readiness, can::TwoBitStatus::kYes);
   EXPECT_EQ(last_status_.exit_reason, can::GuidanceExitReason::kAllClear);
@@ -144,23 +149,65 @@ TEST_F(SteeringEcuFixture, StatusSaysRemoteCommandTimeoutWhenTargetsStop) {
   EXPECT_EQ(last_status_.steering_system_readiness, can::TwoBitStatus::kNo);
 }
 
-TEST_F(SteeringEcuFixture, TheVtSwitchesAutoSteerWithAGuidanceSystemCommand) {
-  // The thesis's VT frame: id 0x0CAD1938, data 00 00 01 (on) / 00 00 00 (off).
+// The thesis's VT frame: id 0x0CAD1938, data 00 00 01 (on) / 00 00 00 (off).
+can::Frame VtSwitch(bool on) {
   can::Frame vt;
   vt.id = 0x0CAD1938;
   vt.extended = true;
   vt.dlc = 3;
-  vt.data = {0x00, 0x00, 0x00, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};
-  tester1_.Send(vt, now_);
-  Run(400, true, true);
+  vt.data = {0x00, 0x00, static_cast<std::uint8_t>(on ? 0x01 : 0x00), 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};
+  return vt;
+}
+
+const can::Name kVtName{.identity_number = 0x38, .manufacturer_code = 0x7FA, .function = 0x1D, .device_class = 0,
+                        .self_configurable_address = false};
+
+TEST_F(SteeringEcuFixture, TheVtSwitchesAutoSteerWithAGuidanceSystemCommand) {
+  tester1_.Send(can::Encode(can::AddressClaimed{kVtName}, kVtAddress), now_);
+  for (int i = 0; i < 4; ++i) {  // the VT repeats its state every 100 ms
+    tester1_.Send(VtSwitch(false), now_);
+    Run(100, true, true);
+  }
   EXPECT_EQ(ecu_.status().state, EcuState::kStandby);
-  vt.data[2] = 0x01;
-  tester1_.Send(vt, now_);
-  Run(400, true, true);
+  for (int i = 0; i < 4; ++i) {
+    tester1_.Send(VtSwitch(true), now_);
+    Run(100, true, true);
+  }
   EXPECT_EQ(ecu_.status().state, EcuState::kActive);
 }
 
-TEST(SteerReadyTest, CurvatureCommandBecomesASteeredAngleAndTimesOutAfter150Ms) {
+TEST_F(SteeringEcuFixture, AVtThatStopsRepeatingItsSwitchFaultsAndBlocksWithinTheVtTimeout) {
+  tester1_.Send(can::Encode(can::AddressClaimed{kVtName}, kVtAddress), now_);
+  for (int i = 0; i < 5; ++i) {
+    tester1_.Send(VtSwitch(true), now_);
+    Run(100, true, true);
+  }
+  ASSERT_EQ(ecu_.status().state, EcuState::kActive);
+  // The last switch frame went out 100 ms ago; the VT is gone now.
+  Run(SteeringEcuConfig{}.vt_timeout_ns / kNsPerMs - 100 - 2, true, true);
+  EXPECT_EQ(ecu_.status().fault, EcuFault::kVtTimeout);
+  EXPECT_EQ(last_command_.state, can::ValveState::kBlock);
+  Run(500, true, true);  // the source still says "on": the fault stays
+  EXPECT_EQ(ecu_.status().state, EcuState::kFault);
+  EXPECT_EQ(last_status_.exit_reason, can::GuidanceExitReason::kRemoteCommandTimeout);
+  tester1_.Send(VtSwitch(false), now_);  // the operator: off, then on
+  Run(100, true, true);
+  EXPECT_EQ(ecu_.status().state, EcuState::kStandby);
+  for (int i = 0; i < 3; ++i) {
+    tester1_.Send(VtSwitch(true), now_);
+    Run(100, true, true);
+  }
+  EXPECT_EQ(ecu_.status().state, EcuState::kActive);
+}
+
+TEST_F(SteeringEcuFixture, AVtSwitchFromAnUnclaimedAddressIsRejected) {
+  tester1_.Send(VtSwitch(false), now_);  // 0x38 never claimed: not the VT
+  Run(400, true, true);
+  EXPECT_EQ(ecu_.status().state, EcuState::kActive);
+  EXPECT_EQ(ecu_.status().rejected_frames, 1u);
+}
+
+TEST(SteerReadyTest, CurvatureCommandBecomesASteeredAngleAndBlocksWithin150Ms) {
   can::VirtualBusParams p1, p2;
   p1.bit_rate_bps = kChannel1BitRate;
   p2.bit_rate_bps = kChannel2BitRate;
@@ -171,6 +218,7 @@ TEST(SteerReadyTest, CurvatureCommandBecomesASteeredAngleAndTimesOutAfter150Ms) 
   SteeringEcu ecu(cfg, e1, e2);
   const double kappa_per_km = 50.0;  // 20 m radius, left
   TimeNs now = 0;
+  t1.Send(can::Encode(can::AddressClaimed{PathTrackerConfig{}.name}, kPathTrackerAddress), now);
   auto run = [&](int ms, bool send) {
     for (int i = 0; i < ms; ++i, now += kNsPerMs) {
       if (i % 10 == 0) {
@@ -221,7 +269,233 @@ TEST_F(SteeringEcuFixture, StopsSendingWhenALowerNameTakesItsAddress) {
   Run(400, true, true);
   EXPECT_EQ(ecu_.status().state, EcuState::kFault);
   EXPECT_EQ(ecu_.status().fault, EcuFault::kAddressLost);
-  EXPECT_LE(ecu_.status().commands_sent, sent + 1);
+  // At most the period's command already on its way, and the last word: "block".
+  EXPECT_LE(ecu_.status().commands_sent, sent + 2);
+  EXPECT_EQ(last_command_.state, can::ValveState::kBlock);
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// Block deadlines, ranges, senders (issue 10)
+
+// The time from the last target frame to the block command's delivery on channel 2, with the
+// PVED-CC's 1 ms poll still to come: must leave the 300 ms deadline.
+TEST_F(SteeringEcuFixture, BlocksWithinTheTargetTimeoutOfTheLastTargetIncludingPeriodAndBus) {
+  Run(400, true, true);
+  ASSERT_EQ(ecu_.status().state, EcuState::kActive);
+  const TimeNs last_target_sent = now_ - 10 * kNsPerMs;  // Run sends at i % 10 == 0
+  TimeNs block_seen = -1;
+  for (int i = 0; i < 400 && block_seen < 0; ++i) {
+    Run(1, false, true);
+    if (last_command_.state == can::ValveState::kBlock) block_seen = now_;
+  }
+  ASSERT_GT(block_seen, 0);
+  // Run(1) polls the tester after the ECU's tick: the frame was delivered before `block_seen`.
+  EXPECT_LE(block_seen - last_target_sent, SteeringEcuConfig{}.target_timeout_ns - kNsPerMs);
+  EXPECT_EQ(ecu_.status().fault, EcuFault::kTargetTimeout);
+}
+
+TEST_F(SteeringEcuFixture, ATargetBeyondTheSteeringRangeIsAFaultNotAClampedCommand) {
+  for (const double target : {300.0, -327.68, 327.67}) {
+    Run(400, true, true, 2.0, 0.0);
+    Run(50, true, true, 2.0, 0.0, /*on=*/false);  // clear any previous fault
+    Run(400, true, true, 2.0, 0.0);
+    ASSERT_EQ(ecu_.status().state, EcuState::kActive) << target;
+    Run(120, true, true, target, 0.0);  // a Guidance Machine Status goes out every 100 ms
+    EXPECT_EQ(ecu_.status().state, EcuState::kFault) << target;
+    EXPECT_EQ(ecu_.status().fault, EcuFault::kTargetOutOfRange) << target;
+    EXPECT_EQ(last_command_.state, can::ValveState::kBlock) << target;
+    EXPECT_EQ(last_status_.exit_reason, can::GuidanceExitReason::kOutOfRange) << target;
+  }
+}
+
+TEST_F(SteeringEcuFixture, ALatchedFaultHoldsWhileTheSourceSaysOnAndClearsWithOffThenOn) {
+  Run(400, true, true);
+  Run(20, true, true, 300.0);
+  ASSERT_EQ(ecu_.status().fault, EcuFault::kTargetOutOfRange);
+  Run(1000, true, true, 2.0);  // good targets, still "on": latched
+  EXPECT_EQ(ecu_.status().state, EcuState::kFault);
+  EXPECT_EQ(last_command_.state, can::ValveState::kBlock);
+  Run(30, true, true, 2.0, 0.0, /*on=*/false);
+  EXPECT_EQ(ecu_.status().state, EcuState::kStandby);
+  Run(30, true, true, 2.0);
+  EXPECT_EQ(ecu_.status().state, EcuState::kActive);
+  EXPECT_NE(last_command_.state, can::ValveState::kBlock);
+}
+
+TEST_F(SteeringEcuFixture, TargetAngleCountsOnlyWhileTheTargetSourceHoldsAClaim) {
+  Run(400, true, true);
+  ASSERT_EQ(ecu_.status().state, EcuState::kActive);
+  // The source loses 0x1C (Cannot Claim from 0xFE): its Target Angle no longer counts.
+  tester1_.Send(can::Encode(can::AddressClaimed{PathTrackerConfig{}.name}, can::kNullAddress), now_);
+  Run(400, true, true);
+  EXPECT_EQ(ecu_.status().fault, EcuFault::kTargetTimeout);
+  EXPECT_GT(ecu_.status().rejected_frames, 30u);
+}
+
+TEST(SteeringEcuSenders, TargetAngleFromANetworkWhereNobodyClaimedIsRejected) {
+  can::VirtualBusParams p1, p2;
+  p1.bit_rate_bps = kChannel1BitRate;
+  p2.bit_rate_bps = kChannel2BitRate;
+  can::VirtualBus bus1(p1), bus2(p2);
+  can::VirtualBusPort e1(bus1), e2(bus2), t1(bus1), t2(bus2);
+  SteeringEcu ecu(SteeringEcuConfig{}, e1, e2);
+  TimeNs now = 0;
+  for (int i = 0; i < 600; ++i, now += kNsPerMs) {
+    if (i % 10 == 0) {
+      t1.Send(can::Encode(can::TargetAngle{true, 20.0}), now);
+      t2.Send(can::Encode(can::SteeredWheelAngle{0.0}), now);
+    }
+    bus1.AdvanceTo(now);
+    bus2.AdvanceTo(now);
+    ecu.Tick(now);
+  }
+  EXPECT_EQ(ecu.status().state, EcuState::kStandby);
+  EXPECT_GE(ecu.status().rejected_frames, 59u);
+}
+
+class GuidanceSenders : public ::testing::Test {
+ protected:
+  GuidanceSenders() : bus1_(P(kChannel1BitRate)), bus2_(P(kChannel2BitRate)), e1_(bus1_), e2_(bus2_), t1_(bus1_), t2_(bus2_) {}
+  static can::VirtualBusParams P(int rate) {
+    can::VirtualBusParams p;
+    p.bit_rate_bps = rate;
+    return p;
+  }
+  // Guidance System Command for a 20 m left radius from `source` every 100 ms.
+  void Run(SteeringEcu& ecu, int ms, std::uint8_t source) {
+    for (int i = 0; i < ms; ++i, now_ += kNsPerMs) {
+      if (i % 100 == 0) {
+        t1_.Send(can::Encode(can::GuidanceSystemCommand{50.0, can::CurvatureCommandStatus::kIntendedForSteering}, source,
+                             kSteeringEcuAddress),
+                 now_);
+      }
+      if (i % 10 == 0) t2_.Send(can::Encode(can::SteeredWheelAngle{0.0}), now_);
+      bus1_.AdvanceTo(now_);
+      bus2_.AdvanceTo(now_);
+      ecu.Tick(now_);
+    }
+  }
+  static SteeringEcuConfig Config() {
+    SteeringEcuConfig c;
+    c.command_source = CommandSource::kGuidance;
+    return c;
+  }
+  can::VirtualBus bus1_, bus2_;
+  can::VirtualBusPort e1_, e2_, t1_, t2_;
+  TimeNs now_ = 0;
+};
+
+TEST_F(GuidanceSenders, AGuidanceCommandFromAnAddressThatNeverClaimedIsRejectedAndCounted) {
+  SteeringEcu ecu(Config(), e1_, e2_);
+  Run(ecu, 600, kPathTrackerAddress);  // 0x1C sends but never claimed it
+  EXPECT_EQ(ecu.status().state, EcuState::kStandby);
+  EXPECT_EQ(ecu.status().rejected_frames, 6u);
+}
+
+TEST_F(GuidanceSenders, AGuidanceCommandFromTheEcusOwnAddressIsRejected) {
+  SteeringEcu ecu(Config(), e1_, e2_);
+  can::Name other = PathTrackerConfig{}.name;
+  t1_.Send(can::Encode(can::AddressClaimed{other}, kSteeringEcuAddress), now_);  // even if "claimed"
+  Run(ecu, 100, kPathTrackerAddress);
+  Run(ecu, 500, kSteeringEcuAddress);
+  EXPECT_NE(ecu.status().state, EcuState::kActive);
+  EXPECT_GE(ecu.status().rejected_frames, 5u);
+}
+
+TEST_F(GuidanceSenders, WithAcceptNamesOnlyAListedNameMaySteer) {
+  SteeringEcuConfig c = Config();
+  c.accept_names = {can::EncodeName(PathTrackerConfig{}.name)};
+  c.plausibility_motion_deg = 0.0;  // the test's wheel angle never moves
+  SteeringEcu ecu(c, e1_, e2_);
+  can::Name stranger = PathTrackerConfig{}.name;
+  stranger.identity_number = 0x777;
+  t1_.Send(can::Encode(can::AddressClaimed{stranger}, 0x2A), now_);
+  Run(ecu, 600, 0x2A);
+  EXPECT_EQ(ecu.status().state, EcuState::kStandby) << "claimed, but not a listed NAME";
+  t1_.Send(can::Encode(can::AddressClaimed{PathTrackerConfig{}.name}, kPathTrackerAddress), now_);
+  Run(ecu, 600, kPathTrackerAddress);
+  EXPECT_EQ(ecu.status().state, EcuState::kActive);
+}
+
+TEST_F(GuidanceSenders, TheEcuAsksForEveryClaimWhenItStarts) {
+  SteeringEcu ecu(Config(), e1_, e2_);
+  ecu.Tick(0);
+  bus1_.AdvanceTo(5 * kNsPerMs);
+  can::Frame f;
+  TimeNs ts = 0;
+  ASSERT_TRUE(t1_.Receive(f, ts));
+  ASSERT_EQ(can::PgnOf(f.id), can::kRequestPgn);
+  EXPECT_EQ(can::SourceOf(f.id), can::kNullAddress);
+  EXPECT_EQ(can::DecodeRequest(f).value.requested_pgn, can::kAddressClaimedPgn);
+}
+
+TEST_F(SteeringEcuFixture, SendsBlockAtOnceWhenItLosesItsChannel2Address) {
+  Run(400, true, true, 10.0, 0.0);  // far from the target: the valve is open
+  ASSERT_NE(last_command_.state, can::ValveState::kBlock);
+  can::Name rival = SteeringEcuConfig{}.name;
+  rival.identity_number = 1;
+  tester2_.Send(can::Encode(can::AddressClaimed{rival}, kSteeringEcuAddress), now_);
+  Run(6, true, true, 10.0, 0.0);
+  EXPECT_EQ(last_command_.state, can::ValveState::kBlock) << "within 6 ms, not at the actuator's timeout";
+  const auto sent = ecu_.status().commands_sent;
+  Run(200, true, true, 10.0, 0.0);
+  EXPECT_EQ(ecu_.status().commands_sent, sent) << "then silent on channel 2";
+}
+
+// A wheel-angle sensor that answers the valve: `follow(measured, setpoint, dt)`.
+class PlausibilityFixture : public SteeringEcuFixture {
+ protected:
+  void Drive(int ms, double target, double gain) {
+    for (int i = 0; i < ms; ++i, now_ += kNsPerMs) {
+      if (i % 10 == 0) {
+        tester1_.Send(can::Encode(can::TargetAngle{true, target}), now_);
+        tester2_.Send(can::Encode(can::SteeredWheelAngle{reported_}), now_);
+      }
+      bus1_.AdvanceTo(now_);
+      bus2_.AdvanceTo(now_);
+      ecu_.Tick(now_);
+      // The true wheel moves at the valve's rate (inverse transform), reported with `gain`.
+      const int sp = ecu_.status().setpoint;
+      const double mag = std::abs(sp);
+      const double rate = mag > 32.569 ? std::log(mag / 32.569) / 0.0408 : 0.0;
+      angle_ += (sp > 0 ? rate : -rate) * 1e-3;
+      if (gain != 0.0) reported_ = gain * angle_;
+    }
+  }
+  double angle_ = 0.0;
+  double reported_ = 0.0;
+};
+
+TEST_F(PlausibilityFixture, AWheelThatFollowsTheValveRaisesNoFault) {
+  Drive(400, 0.0, 1.0);
+  Drive(3000, 8.0, 1.0);
+  EXPECT_EQ(ecu_.status().state, EcuState::kActive);
+}
+
+TEST_F(PlausibilityFixture, AFrozenWheelAngleWhileTheValveIsOpenFaults) {
+  Drive(400, 0.0, 1.0);
+  Drive(400, 8.0, 0.0);  // the reading never changes
+  EXPECT_EQ(ecu_.status().fault, EcuFault::kWheelAngleFrozen);
+  EXPECT_EQ(last_command_.state, can::ValveState::kBlock);
+}
+
+TEST_F(PlausibilityFixture, AWrongSignWheelAngleFaults) {
+  Drive(400, 0.0, 1.0);
+  Drive(400, 8.0, -1.0);
+  EXPECT_EQ(ecu_.status().fault, EcuFault::kWheelAngleWrongDirection);
+  EXPECT_EQ(last_command_.state, can::ValveState::kBlock);
+}
+
+TEST(SteeringEcuConfigTest, ATimeoutShorterThanTheReactionTimeIsRejectedNamingTheKey) {
+  SteeringEcuConfig c;
+  c.vt_timeout_ns = 12 * kNsPerMs;  // 10 ms period + 5 ms allowance
+  try {
+    c.Validate();
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("ecu.vt_timeout_s"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
