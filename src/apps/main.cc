@@ -217,6 +217,8 @@ int main(int argc, char** argv) {
   tracker_cmd->add_option("--log", proc.log_path, "CSV log of s, lateral deviation, heading error, target");
   plant_cmd->add_option("--out", proc.out_dir, "output folder for the run's CSV and metrics JSON");
   plant_cmd->add_flag("--json", proc.json, "print the metrics JSON at the end");
+  plant_cmd->add_option("--fault", proc.fault, "inject a fault of the twin's own nodes (target-*, sensor-*; `ehsteer faults --list`)");
+  plant_cmd->add_option("--fault-at", proc.fault_at_s, "its onset, seconds of plant time (default 3)");
 
   std::vector<std::string> compare_files;
   std::string compare_out = "out/compare";

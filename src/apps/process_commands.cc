@@ -10,11 +10,15 @@
 #include <nlohmann/json.hpp>
 
 #include "can/transport.h"
+#include "can/udp_bus.h"
 #include "common/error.h"
 #include "common/units.h"
 #include "ecu/realtime_loop.h"
 #include "ecu/path_tracker_node.h"
 #include "ecu/steering_ecu.h"
+#include "can/j1939.h"
+#include "can/messages.h"
+#include "experiments/faults.h"
 #include "experiments/runner.h"
 #include "experiments/scenario.h"
 #include "sim/hil_simulation.h"
@@ -25,12 +29,29 @@ namespace ehsteer::apps {
 namespace {
 
 std::atomic<bool> g_stop{false};
+std::atomic<bool> g_reengage{false};
 extern "C" void OnSignal(int) { g_stop = true; }
+extern "C" void OnReengage(int) { g_reengage = true; }
 
 void InstallSignalHandlers() {
   g_stop = false;
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
+}
+
+// Datagrams of a UDP bus that could not be parsed or came from elsewhere: counted by the port,
+// reported here (0 for other transports).
+std::uint64_t BadDatagrams(const can::CanPort& port) {
+  const auto* udp = dynamic_cast<const can::UdpBusPort*>(&port);
+  return udp ? udp->Stats().malformed_datagrams + udp->Stats().foreign_datagrams : 0;
+}
+
+std::string LastBadReason(const can::CanPort& a, const can::CanPort& b) {
+  for (const auto* p : {&a, &b}) {
+    const auto* udp = dynamic_cast<const can::UdpBusPort*>(p);
+    if (udp && udp->Stats().malformed_datagrams > 0) return udp->Stats().last_malformed_reason;
+  }
+  return "";
 }
 
 std::unique_ptr<can::CanPort> Open(const std::string& field, const std::string& spec) {
@@ -60,6 +81,25 @@ void MaybeSchedFifo(bool want, std::ostream& out) {
     out << "warning: " << why << " - running with the normal scheduler\n";
   }
 }
+
+// The last frame of one identifier delivered on a channel before a time (the fault's onset).
+class LastBefore final : public can::FrameSink {
+ public:
+  LastBefore(std::uint32_t id, bool extended_pgn, int channel, TimeNs before)
+      : id_(id), pgn_(extended_pgn), channel_(channel), before_(before) {}
+  void OnFrame(const can::Frame& f, TimeNs t, int channel) override {
+    if (channel != channel_ || t >= before_) return;
+    if (pgn_ ? (f.extended && can::PgnOf(f.id) == id_) : (!f.extended && f.id == id_)) last_ = t;
+  }
+  TimeNs last() const { return last_; }
+
+ private:
+  std::uint32_t id_;
+  bool pgn_;
+  int channel_;
+  TimeNs before_;
+  TimeNs last_ = -1;
+};
 
 }  // namespace
 
@@ -92,15 +132,19 @@ int RunEcuProcess(const ProcessOptions& o, std::ostream& out) {
     if (now >= next_status) {
       next_status += kNsPerS;
       out << fmt::format("[{:6.1f} s] {} ({}) target {:+6.2f} measured {:+6.2f} set-point {:+4d} sent {} "
-                         "malformed {} tx-fail {} max-late {:.0f} us\n",
+                         "malformed {} rejected {} bad-datagrams {} tx-fail {} max-late {:.0f} us\n",
                          ToSeconds(now - loop.start_ns()), ToString(st.state), ToString(st.fault), st.target_deg,
-                         st.measured_deg, st.setpoint, st.commands_sent, st.malformed_frames, st.tx_failures,
-                         ToSeconds(loop.lateness().max_ns) * 1e6)
+                         st.measured_deg, st.setpoint, st.commands_sent, st.malformed_frames, st.rejected_frames,
+                         BadDatagrams(*ch1) + BadDatagrams(*ch2), st.tx_failures, ToSeconds(loop.lateness().max_ns) * 1e6)
           << std::flush;
     }
   }
   log.flush();
-  out << "schedule: " << loop.lateness().ToString() << "\n"
+  const auto& st = steering.status();
+  const std::string why = LastBadReason(*ch1, *ch2);
+  out << fmt::format("frames: malformed {}, rejected (no claim) {}, bad datagrams {}{}\n", st.malformed_frames,
+                     st.rejected_frames, BadDatagrams(*ch1) + BadDatagrams(*ch2), why.empty() ? "" : " (last: " + why + ")")
+      << "schedule: " << loop.lateness().ToString() << "\n"
       << fmt::format("periods more than 1 ms late: {}\n", loop.lateness().Over(kNsPerMs));
   return 0;
 }
@@ -141,11 +185,13 @@ int RunTrackerProcess(const ProcessOptions& o, std::ostream& out) {
     if (now >= next_status) {
       next_status += kNsPerS;
       out << fmt::format("[{:6.1f} s] {} s {:7.2f} m lateral {:+.3f} m heading {:+.2f} deg target {:+6.2f} deg "
-                         "updates {} malformed {} max-late {:.0f} us\n",
+                         "updates {} malformed {} bad-datagrams {} max-late {:.0f} us\n",
                          ToSeconds(now - loop.start_ns()),
-                         st.finished ? "finished" : (st.tracking ? "tracking" : "waiting for GNSS"), st.s_m,
-                         st.lateral_m, st.heading_error_rad * 180.0 / kPi, st.target_deg, st.updates,
-                         st.malformed_frames, ToSeconds(loop.lateness().max_ns) * 1e6)
+                         st.fault != ecu::TrackerFault::kNone
+                             ? std::string("off: ") + ecu::ToString(st.fault)
+                             : (st.finished ? "finished" : (st.tracking ? "tracking" : "waiting for GNSS")),
+                         st.s_m, st.lateral_m, st.heading_error_rad * 180.0 / kPi, st.target_deg, st.updates,
+                         st.malformed_frames, BadDatagrams(*ch1), ToSeconds(loop.lateness().max_ns) * 1e6)
           << std::flush;
     }
     // At the path's end keep sending "auto-steer off" for half a second, then stop.
@@ -170,15 +216,32 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
   can::VirtualBus bus2(sim::ChannelParams(2));
   sim::TransportBridge bridge1(bus1, *ch1);
   sim::TransportBridge bridge2(bus2, *ch2);
-  sim::HilRig rig(sc.sim, bus1, bus2, /*with_ecu=*/false, /*with_tracker=*/!o.no_tracker);
+  // --fault: inject one of the twin's own faults; the reference is that stream's last good frame.
+  sim::FaultInjector injector;
+  const TimeNs onset = FromSeconds(o.fault_at_s);
+  std::vector<std::pair<sim::NodeRole, sim::PortFaultSpec>> faults;
+  if (!o.fault.empty()) faults = experiments::PlantSideFaults(o.fault, onset);
+  const bool sensor_fault = !faults.empty() && faults.front().first == sim::NodeRole::kSensor;
+  LastBefore ref(sensor_fault ? can::kSteeredWheelAngleId : can::kTargetAngleId, false, sensor_fault ? 2 : 1, onset);
+  if (!faults.empty()) {
+    bus1.AddSink(&ref);
+    bus2.AddSink(&ref);
+  }
+  sim::HilRig rig(sc.sim, bus1, bus2, /*with_ecu=*/false, /*with_tracker=*/!o.no_tracker,
+                  faults.empty() ? nullptr : &injector);
+  for (const auto& [role, spec] : faults) injector.Arm(role, spec);
+  TimeNs last_open = -1;
   sim::SimResult result;
   result.series.Reserve(static_cast<std::size_t>(sc.sim.duration_s / sc.sim.log_period_s) + 2, sc.sim.field.enabled);
   out << fmt::format("ehsteer plant: {} for {} s, can1 {}, can2 {}\n", o.config, sc.sim.duration_s, o.can1, o.can2)
       << std::flush;
   MaybeSchedFifo(o.sched_fifo, out);
   InstallSignalHandlers();
+  g_reengage = false;
+  std::signal(SIGUSR1, OnReengage);  // the operator's "auto-steer off, then on"
   ecu::RealTimeLoop loop(kNsPerMs);
   const TimeNs end = FromSeconds(sc.sim.duration_s);
+  std::uint64_t reengages = 0;
   const TimeNs dt = rig.step_ns();
   const TimeNs log_ns = FromSeconds(sc.sim.log_period_s);
   TimeNs t = 0, next_log = 0, next_status = kNsPerS;
@@ -188,7 +251,15 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
     bus2.AdvanceTo(t);
     bridge1.Pump(t);
     bridge2.Pump(t);
+    if (g_reengage.exchange(false)) {
+      rig.Reengage(t);
+      ++reengages;
+      out << fmt::format("[{:6.1f} s] operator: auto-steer off, then on (clears a latched fault)\n", ToSeconds(t))
+          << std::flush;
+    }
+    injector.SetTime(t);
     rig.ServiceNodes(t);
+    if (!rig.pved().blocked()) last_open = t;
     for (TimeNs s = 0; s < kNsPerMs; s += dt) {
       rig.StepPlant(t + s);
       if (t + s >= next_log) {
@@ -204,11 +275,12 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
     if (t >= next_status) {
       next_status += kNsPerS;
       const auto& p = rig.plant().outputs();
-      out << fmt::format("[{:6.1f} s] angle {:+6.2f} spool {:+5.2f} valve {} frames in {} out {} max-late {:.0f} us\n",
+      out << fmt::format("[{:6.1f} s] angle {:+6.2f} spool {:+5.2f} valve {} frames in {} out {} bad-datagrams {} "
+                         "max-late {:.0f} us\n",
                          ToSeconds(t), p.measured_angle_deg, p.spool,
                          rig.pved().timed_out() ? "timed-out" : (rig.pved().blocked() ? "blocked" : "open"),
                          bridge1.frames_in() + bridge2.frames_in(), bridge1.frames_out() + bridge2.frames_out(),
-                         ToSeconds(loop.lateness().max_ns) * 1e6)
+                         BadDatagrams(*ch1) + BadDatagrams(*ch2), ToSeconds(loop.lateness().max_ns) * 1e6)
           << std::flush;
     }
     t = loop.WaitNext() - loop.start_ns();
@@ -222,6 +294,27 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
   doc["completed"] = !g_stop.load();
   doc["simulated_s"] = ToSeconds(t);
   doc["metrics"] = experiments::ComputeMetrics(sc, result);
+  // Time to valve block: from the instant the valve stayed blocked to the end, back to the last
+  // good frame (with --fault: of the faulted stream before the onset; else the ECU's last valve
+  // command, as when the ECU process is killed or stopped).
+  {
+    const bool blocked_for_good = last_open >= 0 && rig.pved().blocked() && last_open + kNsPerMs < t;
+    const TimeNs block_at = last_open + kNsPerMs;
+    const TimeNs reference = faults.empty() ? rig.pved().last_command_ns() : ref.last();
+    nlohmann::json vb = {{"blocked_for_good", blocked_for_good},
+                         {"reference", faults.empty() ? "last valve command" : (sensor_fault ? "last 0x105 before the onset" : "last 0x600 before the onset")}};
+    if (blocked_for_good && reference >= 0) {
+      vb["block_at_s"] = ToSeconds(block_at);
+      vb["reference_s"] = ToSeconds(reference);
+      vb["time_to_block_ms"] = std::max(0.0, ToSeconds(block_at - reference) * 1e3);
+    }
+    if (!o.fault.empty()) vb["fault"] = o.fault;
+    vb["pved_timed_out"] = rig.pved().timed_out();
+    doc["valve_block"] = vb;
+  }
+  doc["frames"] = {{"bad_datagrams", BadDatagrams(*ch1) + BadDatagrams(*ch2)},
+                   {"pved_malformed", rig.pved().malformed_frames()},
+                   {"reengages", reengages}};
   doc["schedule"] = {{"periods", loop.lateness().total},
                      {"max_late_us", ToSeconds(loop.lateness().max_ns) * 1e6},
                      {"over_1ms", loop.lateness().Over(kNsPerMs)},
@@ -247,6 +340,11 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
     if (sc.sim.field.enabled) {
       out << "rms_tracking_error_straight_m " << show("rms_tracking_error_straight_m") << "\n"
           << "rms_tracking_error_curve_m " << show("rms_tracking_error_curve_m") << "\n";
+    }
+    const auto& vb = doc["valve_block"];
+    if (vb.contains("time_to_block_ms")) {
+      out << fmt::format("valve blocked for good at {:.3f} s, {:.1f} ms after the {}\n", vb["block_at_s"].get<double>(),
+                         vb["time_to_block_ms"].get<double>(), vb["reference"].get<std::string>());
     }
     out
         << "schedule: " << loop.lateness().ToString() << "\n"

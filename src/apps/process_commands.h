@@ -29,6 +29,8 @@ struct ProcessOptions {
   std::string out_dir = "out";  ///< plant: CSV + metrics JSON
   bool json = false;
   bool no_tracker = false;  ///< plant: a separate `ehsteer tracker` steers the field run
+  std::string fault;        ///< plant: a fault case of the twin's own nodes (`ehsteer faults --list`)
+  double fault_at_s = 3.0;  ///< plant: its onset [s of plant time]
 };
 
 int RunEcuProcess(const ProcessOptions& options, std::ostream& out);

@@ -39,6 +39,8 @@ class PvedNode {
   /// The plant reports the metered flow for the Estimated Flow message [% of the pump flow].
   void SetEstimatedFlowPct(double extend_pct, double retract_pct);
   std::uint64_t malformed_frames() const { return malformed_; }
+  /// Delivery time of the last valve command received; -1 before the first.
+  TimeNs last_command_ns() const { return have_command_ ? command_time_ : -1; }
 
  private:
   PvedNodeConfig config_;

@@ -517,6 +517,23 @@ FaultMatrix RunFaultMatrix() {
   return m;
 }
 
+std::vector<std::pair<NodeRole, PortFaultSpec>> PlantSideFaults(const std::string& id, TimeNs onset) {
+  for (const auto& c : Cases()) {
+    if (id != c.id) continue;
+    bool ok = !c.port_faults.empty() && c.rogue.kind == Rogue::Kind::kNone && !c.with_vt && !c.field &&
+              !c.guidance && c.kind == Kind::kBlock;
+    for (const auto& [role, spec] : c.port_faults) ok = ok && (role == NodeRole::kTargetSource || role == NodeRole::kSensor);
+    if (!ok) break;
+    auto faults = c.port_faults;
+    for (auto& [role, spec] : faults) {
+      spec.onset_ns = onset;
+      if (spec.end_ns >= 0) spec.end_ns += onset - kOnsetNs;
+    }
+    return faults;
+  }
+  ThrowConfigError("--fault", id, "not a fault of the twin's own nodes (target-*, sensor-*; see `ehsteer faults --list`)");
+}
+
 nlohmann::json ToJson(const FaultMatrix& m) {
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& r : m.rows) {

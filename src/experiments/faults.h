@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/time.h"
+#include "sim/fault_injection.h"
 
 namespace ehsteer::experiments {
 
@@ -48,6 +49,11 @@ std::vector<std::string> FaultCaseIds();
 /// Runs one case in-process; throws ConfigError naming an unknown id.
 FaultRow RunFaultCase(const std::string& id);
 FaultMatrix RunFaultMatrix();
+
+/// For `ehsteer plant --fault ID --fault-at S` (tools/faults-udp.sh): the case's faults on the
+/// twin's own nodes (target source, wheel-angle sensor), moved to `onset`. Throws ConfigError
+/// for a case that needs nodes of the other process or a rogue node.
+std::vector<std::pair<sim::NodeRole, sim::PortFaultSpec>> PlantSideFaults(const std::string& id, TimeNs onset);
 
 nlohmann::json ToJson(const FaultMatrix& matrix);
 void PrintFaultMatrix(const FaultMatrix& matrix, std::ostream& out);

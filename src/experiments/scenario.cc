@@ -16,6 +16,32 @@ namespace ehsteer::experiments {
 
 namespace {
 
+// ecu.accept_names: comma-separated 64-bit NAMEs in hex ("0xA00082000FE0001C, 0x...").
+std::vector<std::uint64_t> ParseNames(const std::string& where, const std::string& text) {
+  std::vector<std::uint64_t> names;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    std::string item = text.substr(start, comma - start);
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    if (!item.empty()) {
+      const bool hex = item.size() > 2 && item.size() <= 18 && item[0] == '0' && (item[1] == 'x' || item[1] == 'X') &&
+                       item.find_first_not_of("0123456789abcdefABCDEF", 2) == std::string::npos;
+      if (!hex) ThrowConfigError(where, fmt::format("\"{}\"", item), "a NAME is 64-bit hex, e.g. 0xA00082000FE0001C");
+      names.push_back(std::stoull(item.substr(2), nullptr, 16));
+    }
+    start = comma + 1;
+  }
+  return names;
+}
+
+std::string FormatNames(const std::vector<std::uint64_t>& names) {
+  std::string s;
+  for (const auto n : names) s += fmt::format("{}0x{:016X}", s.empty() ? "" : ", ", n);
+  return s;
+}
+
 using sim::LoadKind;
 using sim::SteeringSystem;
 
@@ -197,6 +223,11 @@ class Registry {
     Number("ecu.wheelbase_m", &c.ecu.wheelbase_m);
     Number("ecu.max_steer_angle_deg", &c.ecu.max_steer_angle_deg);
     Seconds("ecu.guidance_timeout_s", &c.ecu.guidance_timeout_ns);
+    Seconds("ecu.vt_timeout_s", &c.ecu.vt_timeout_ns);
+    Number("ecu.plausibility_motion_deg", &c.ecu.plausibility_motion_deg);
+    Number("ecu.plausibility_fraction", &c.ecu.plausibility_fraction);
+    String("ecu.accept_names", [&c](const std::string& where, const std::string& v) { c.ecu.accept_names = ParseNames(where, v); },
+           [&c] { return FormatNames(c.ecu.accept_names); });
     Seconds("pved.command_timeout_s", &c.pved.command_timeout_ns);
 
     auto& e = c.eps.controller;
