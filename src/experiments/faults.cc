@@ -487,6 +487,7 @@ FaultRow Run(const CaseDef& def) {
   }
   if (!o.open_at_onset) row.observed += " (NOT engaged at the onset: case invalid)";
   row.reason = def.kind == Kind::kRecover ? "target angle out of range (latched)" : ReasonOf(o);
+  if (def.kind == Kind::kReject) row.reason = fmt::format("{} frames rejected: the sender holds no claim", o.rejected);
   return row;
 }
 
