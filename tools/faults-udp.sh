@@ -37,9 +37,9 @@ run_case() {
   local ecu=$!
   sleep 0.3
   local extra=()
-  [ "$how" = plant ] && extra=(--fault "$id" --fault-at "$ONSET")
+  [ "$how" = plant ] && extra=(--fault "$id")
   "$EHSTEER" plant --config "$WORK/sine.toml" --can1 udp:127.0.0.1:$p1,$e1 --can2 udp:127.0.0.1:$p2,$e2 \
-    --duration 4 --out "$WORK/$id" --json "${extra[@]}" > "$WORK/$id.plant" 2>&1 &
+    --duration 4 --out "$WORK/$id" --json --fault-at "$ONSET" "${extra[@]}" > "$WORK/$id.plant" 2>&1 &
   local plant=$!
   if [ "$how" != plant ]; then
     sleep "$ONSET"
@@ -52,7 +52,8 @@ run_case() {
   local json
   json=$(grep '^{' "$WORK/$id.plant" | tail -1)
   local ms ok status
-  ms=$(printf '%s' "$json" | python3 -c 'import json,sys; v=json.load(sys.stdin)["valve_block"]; print("%.1f" % v["time_to_block_ms"] if "time_to_block_ms" in v else "-")' 2>/dev/null || echo "-")
+  # A case counts only if the valve was open (auto-steer engaged) at the onset.
+  ms=$(printf '%s' "$json" | python3 -c 'import json,sys; v=json.load(sys.stdin)["valve_block"]; print("%.1f" % v["time_to_block_ms"] if "time_to_block_ms" in v and v["valve_open_at_onset"] else "-")' 2>/dev/null || echo "-")
   status=$(grep '^\[' "$WORK/$id.ecu" | tail -1 | sed 's/ target.*//')
   [ -z "$status" ] && status="(ECU printed no status: $how)"
   ok=FAIL

@@ -42,3 +42,9 @@ add_test(NAME field_process_tests
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test/field_process_test.sh
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(field_process_tests PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
+
+# `ehsteer faults` (the fault matrix) and the processes' reports of bad datagrams / rejected frames.
+add_test(NAME faults_cli_tests
+  COMMAND ${CMAKE_COMMAND} -E env EHSTEER=$<TARGET_FILE:ehsteer>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/test/faults_cli_test.sh
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

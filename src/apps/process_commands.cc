@@ -231,6 +231,7 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
                   faults.empty() ? nullptr : &injector);
   for (const auto& [role, spec] : faults) injector.Arm(role, spec);
   TimeNs last_open = -1;
+  bool open_at_onset = false;
   sim::SimResult result;
   result.series.Reserve(static_cast<std::size_t>(sc.sim.duration_s / sc.sim.log_period_s) + 2, sc.sim.field.enabled);
   out << fmt::format("ehsteer plant: {} for {} s, can1 {}, can2 {}\n", o.config, sc.sim.duration_s, o.can1, o.can2)
@@ -260,6 +261,7 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
     injector.SetTime(t);
     rig.ServiceNodes(t);
     if (!rig.pved().blocked()) last_open = t;
+    if (t == onset) open_at_onset = !rig.pved().blocked();
     for (TimeNs s = 0; s < kNsPerMs; s += dt) {
       rig.StepPlant(t + s);
       if (t + s >= next_log) {
@@ -310,6 +312,7 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
     }
     if (!o.fault.empty()) vb["fault"] = o.fault;
     vb["pved_timed_out"] = rig.pved().timed_out();
+    vb["valve_open_at_onset"] = open_at_onset;  // --fault-at (default 3 s): else the case proves nothing
     doc["valve_block"] = vb;
   }
   doc["frames"] = {{"bad_datagrams", BadDatagrams(*ch1) + BadDatagrams(*ch2)},
