@@ -36,10 +36,13 @@ run_case() {
     --duration 6 > "$WORK/$id.ecu" 2>&1 &
   local ecu=$!
   sleep 0.3
-  local extra=()
+  local extra=() at=$ONSET
   [ "$how" = plant ] && extra=(--fault "$id")
+  # A signal lands about ONSET s after the plant's launch, a little before its own 2.5 s (it
+  # starts later): check engagement at 2.0 s instead.
+  [ "$how" != plant ] && at=2.0
   "$EHSTEER" plant --config "$WORK/sine.toml" --can1 udp:127.0.0.1:$p1,$e1 --can2 udp:127.0.0.1:$p2,$e2 \
-    --duration 4 --out "$WORK/$id" --json --fault-at "$ONSET" "${extra[@]}" > "$WORK/$id.plant" 2>&1 &
+    --duration 4 --out "$WORK/$id" --json --fault-at "$at" "${extra[@]}" > "$WORK/$id.plant" 2>&1 &
   local plant=$!
   if [ "$how" != plant ]; then
     sleep "$ONSET"

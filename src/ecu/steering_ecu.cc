@@ -260,10 +260,22 @@ EcuFault SteeringEcu::CheckPlausibility(double dt_s, int setpoint) {
                        (step > 0) == (status_.measured_deg > 0);
   if (!window_open_ || at_stop || (step != 0.0 && predicted_deg_ != 0.0 && (step > 0) != (predicted_deg_ > 0))) {
     window_open_ = true;  // a new window at every reversal of the command
+    early_checked_ = false;
     predicted_deg_ = 0.0;
     window_start_deg_ = status_.measured_deg;
   }
   predicted_deg_ += step;
+  // A wheel that runs the wrong way does not need the whole window to show it: at a third of
+  // it, motion against the command by 3/4 of the prediction is already a fault (the thesis
+  // scenarios show at most 0.38 of it, path Test 1; docs/faults.md).
+  if (std::fabs(predicted_deg_) >= config_.plausibility_motion_deg / 3.0 && !early_checked_) {
+    early_checked_ = true;
+    const double against = (window_start_deg_ - status_.measured_deg) * (predicted_deg_ > 0 ? 1.0 : -1.0);
+    if (against >= 0.75 * std::fabs(predicted_deg_)) {
+      window_open_ = false;
+      return EcuFault::kWheelAngleWrongDirection;
+    }
+  }
   if (std::fabs(predicted_deg_) < config_.plausibility_motion_deg) return EcuFault::kNone;
   const double moved = (status_.measured_deg - window_start_deg_) * (predicted_deg_ > 0 ? 1.0 : -1.0);
   const double wanted = std::fabs(predicted_deg_);

@@ -196,6 +196,7 @@ class SteeringEcu {
   double predicted_deg_ = 0.0;
   double window_start_deg_ = 0.0;
   bool window_open_ = false;
+  bool early_checked_ = false;
   std::array<int, 64> sp_history_{};  ///< set-points of past control steps (the valve's dead time)
   std::size_t sp_head_ = 0;
   TimeNs next_status_ = 0;
