@@ -77,3 +77,8 @@ add_test(NAME vt_cli_tests
   COMMAND ${CMAKE_COMMAND} -E env EHSTEER=$<TARGET_FILE:ehsteer>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test/vt_cli_test.sh
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+# `ehsteer faults` (the fault matrix) and the processes' reports of bad datagrams / rejected frames.
+add_test(NAME faults_cli_tests
+  COMMAND ${CMAKE_COMMAND} -E env EHSTEER=$<TARGET_FILE:ehsteer>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/test/faults_cli_test.sh
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

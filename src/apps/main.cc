@@ -8,6 +8,7 @@
 //   ehsteer keys [FILE]
 //   ehsteer bench [--json] [--seconds S] [--field-seconds S]
 //   ehsteer golden [--regenerate] [--source-dir DIR]
+//   ehsteer faults [--json] [--case ID]... [--list]
 //   ehsteer ecu|plant --config FILE --can1 SPEC --can2 SPEC [--duration S] [--sched-fifo] ...
 //   ehsteer tracker --config FILE --can1 SPEC [--duration S] [--sched-fifo] [--log FILE]
 //   ehsteer can decode FILE [--limit N]
@@ -29,6 +30,7 @@
 #include "apps/vt_commands.h"
 #include "common/error.h"
 #include "experiments/golden.h"
+#include "experiments/faults.h"
 #include "experiments/identify.h"
 #include "experiments/plot.h"
 #include "experiments/reproduce.h"
@@ -231,6 +233,8 @@ int main(int argc, char** argv) {
   tracker_cmd->add_option("--log", proc.log_path, "CSV log of s, lateral deviation, heading error, target");
   plant_cmd->add_option("--out", proc.out_dir, "output folder for the run's CSV and metrics JSON");
   plant_cmd->add_flag("--json", proc.json, "print the metrics JSON at the end");
+  plant_cmd->add_option("--fault", proc.fault, "inject a fault of the twin's own nodes (target-*, sensor-*; `ehsteer faults --list`)");
+  plant_cmd->add_option("--fault-at", proc.fault_at_s, "its onset, seconds of plant time (default 3)");
 
   std::vector<std::string> compare_files;
   std::string compare_out = "out/compare";
@@ -255,6 +259,12 @@ int main(int argc, char** argv) {
   auto* golden = app.add_subcommand("golden", "compare the golden trajectories with the twin, or regenerate them");
   golden->add_flag("--regenerate", golden_regenerate, "rewrite " + std::string(kGoldenDir) + "/*.csv from the twin");
   golden->add_option("--source-dir", golden_source, "the source tree (default: the working directory)");
+  std::vector<std::string> fault_cases;
+  bool fault_list = false;
+  auto* faults = app.add_subcommand("faults", "inject every fault into the twin and print the reaction matrix");
+  faults->add_flag("--json", json, "print the matrix as one JSON object");
+  faults->add_option("--case", fault_cases, "run only this case (repeatable; see --list)");
+  faults->add_flag("--list", fault_list, "list the case ids");
 
   ehsteer::apps::CanCommands can_commands(app);
   ehsteer::apps::VtCommands vt_commands(app);
@@ -300,6 +310,24 @@ int main(int argc, char** argv) {
         std::cout << fmt::format("{:<40} {:<8} {:<16} {}\n", k.key, k.type, k.value, k.range);
       }
       return 0;
+    }
+    if (*faults) {
+      if (fault_list) {
+        for (const auto& id : FaultCaseIds()) std::cout << id << "\n";
+        return 0;
+      }
+      FaultMatrix m;
+      if (fault_cases.empty()) {
+        m = RunFaultMatrix();
+      } else {
+        for (const auto& id : fault_cases) m.rows.push_back(RunFaultCase(id));
+      }
+      if (json) {
+        std::cout << ToJson(m).dump(2) << std::endl;
+      } else {
+        PrintFaultMatrix(m, std::cout);
+      }
+      return m.passed() == static_cast<int>(m.rows.size()) ? 0 : 1;
     }
     if (*ecu_cmd) return ehsteer::apps::RunEcuProcess(proc, std::cout);
     if (*plant_cmd) return ehsteer::apps::RunPlantProcess(proc, std::cout);

@@ -69,6 +69,16 @@ const std::vector<KeySource>& KeySources() {
       {"ecu.wheelbase_m", C, "rule: the tractor's wheelbase (tractor.wheelbase_m), for curvature <-> angle"},
       {"ecu.max_steer_angle_deg", C, "rule: the cylinder's +-30 deg end stops (docs/plant.md, geometry)"},
       {"ecu.guidance_timeout_s", C, "rule: CAN-DATABASE.md 7, Guidance System Command staleness"},
+      {"ecu.vt_timeout_s", C,
+       "rule: the VT repeats its switch every 100 ms; 300 ms, the PVED-CC's own command timeout (DATASHEETS.md 3), "
+       "so a lost VT blocks the valve as fast as a lost ECU (docs/can.md, VT switch)"},
+      {"ecu.plausibility_motion_deg", C,
+       "rule: a check after every 3 deg of motion the valve command predicts: well above the sensor noise and the "
+       "dead band's slack, small enough that a frozen sensor blocks within 300 ms at the commanded rates (docs/faults.md)"},
+      {"ecu.plausibility_fraction", C,
+       "rule: the wheel must have moved 5 % of the predicted motion the right way: a slow valve (cold oil, low flow) "
+       "passes, a frozen or wrong-sign sensor does not (docs/faults.md)"},
+      {"ecu.accept_names", C, "rule: empty - any claimed sender; a tractor lists the NAMEs of its guidance and VT (docs/can.md)"},
       {"pved.command_timeout_s", D, "DATASHEETS.md 3: AVC timeout default 300 ms (PVEDCC-TI p. 11, 25, 29)"},
       {"eps.column_per_wheel_deg", C, "rule: the twin's kinematic ratio at the centre, 360 x 18.65 cm2 / 120 cc x 2.147 mm/deg = 12.0"},
       {"eps.max_column_rate_deg_s", F, "set so that the twin shows the SYSTEM.md 5 EPS step (0.42 s first motion, 1.5 s, 10 %)"},
