@@ -3,7 +3,8 @@
 //   ehsteer reproduce [--out DIR] [--scenarios DIR]
 //   ehsteer compare A.toml B.toml... [--set key=value]... [--out DIR]
 //   ehsteer identify valve --flow-lpm F [--out DIR] [--scenario FILE]
-//   ehsteer identify deadtime [--scenario FILE] [--set key=value]...
+//   ehsteer identify deadtime [--method first-motion|sine-lag] [--scenario FILE] [--set key=value]...
+//   ehsteer tune-tracker [--scenario FILE] [--set key=value]... [--omega LIST] [--zeta LIST] [--json]
 //   ehsteer keys [FILE]
 //   ehsteer bench [--json] [--seconds S] [--field-seconds S]
 //   ehsteer ecu|plant --config FILE --can1 SPEC --can2 SPEC [--duration S] [--sched-fifo] ...
@@ -28,6 +29,7 @@
 #include "experiments/reproduce.h"
 #include "experiments/runner.h"
 #include "experiments/scenario.h"
+#include "experiments/tune_tracker.h"
 
 namespace {
 
@@ -187,6 +189,23 @@ int main(int argc, char** argv) {
   idt->add_option("--scenario", file, "take the twin's parameters from this scenario");
   idt->add_option("--set", sets, "override a key");
   idt->add_flag("--json", json, "print as JSON");
+  std::string dt_method;
+  idt->add_option("--method", dt_method,
+                  "first-motion (step) or sine-lag (HIL sine cross-correlation); default: both, and which "
+                  "one the scenario uses (controller.tau_dt_method)");
+
+  std::string tune_file = "scenarios/thesis/path-test2-ehpv.toml";
+  TrackerTuneOptions tune;
+  auto* tune_cmd = app.add_subcommand(
+      "tune-tracker", "choose the chained-form tracker gains by the rule of docs/field.md (EHPV, Test 2 line)");
+  tune_cmd->add_option("--scenario", tune_file, "EHPV field scenario (default scenarios/thesis/path-test2-ehpv.toml)");
+  tune_cmd->add_option("--set", sets, "override a key");
+  tune_cmd->add_option("--omega", tune.omega_rad_per_m, "natural frequencies w (rad/m) of the grid: Kp = w^2")
+      ->delimiter(',');
+  tune_cmd->add_option("--zeta", tune.zeta, "damping ratios of the grid: Kd = 2 zeta w")->delimiter(',');
+  tune_cmd->add_option("--offset-m", tune.offset_m, "initial lateral offset of the overshoot run (m)");
+  tune_cmd->add_option("--max-overshoot", tune.max_overshoot_frac, "overshoot bound, fraction of the offset");
+  tune_cmd->add_flag("--json", json, "print the grid and the choice as JSON");
 
   auto* keys = app.add_subcommand("keys", "list every scenario key with its default (or FILE's) value");
   keys->add_option("file", file, "scenario TOML file");
@@ -260,11 +279,65 @@ int main(int argc, char** argv) {
     }
     if (*idt) {
       Scenario s = LoadWithSettings(file, sets);
-      const double tau = IdentifyDeadTime(s.sim);
+      if (!dt_method.empty()) {
+        const auto method = ParseDeadTimeMethod("--method", dt_method);
+        const double tau = IdentifyDeadTime(s.sim, method);
+        if (json) {
+          std::cout << nlohmann::json{{"dead_time_s", tau}, {"method", ToString(method)}}.dump() << std::endl;
+        } else {
+          std::cout << fmt::format("dead time ({}): {:.3f} s\n", ToString(method), tau);
+        }
+        return 0;
+      }
+      const double fm = IdentifyDeadTime(s.sim, DeadTimeMethod::kFirstMotion);
+      const double sl = IdentifyDeadTime(s.sim, DeadTimeMethod::kSineLag);
+      const double used = s.tau_dt_method == DeadTimeMethod::kFirstMotion ? fm : sl;
       if (json) {
-        std::cout << nlohmann::json{{"dead_time_s", tau}}.dump() << std::endl;
+        std::cout << nlohmann::json{{"dead_time_s", used}, {"method", ToString(s.tau_dt_method)},
+                                    {"first_motion_s", fm}, {"sine_lag_s", sl}}
+                         .dump()
+                  << std::endl;
       } else {
-        std::cout << fmt::format("dead time (first motion after a 5 deg step): {:.3f} s\n", tau);
+        std::cout << fmt::format("dead time, first motion after a 5 deg step:        {:.3f} s\n", fm);
+        std::cout << fmt::format("dead time, lag behind the 5 deg / 0.25 Hz sine:    {:.3f} s\n", sl);
+        std::cout << fmt::format("the scenario uses {} (controller.tau_dt_method): {:.3f} s\n",
+                                 ToString(s.tau_dt_method), used);
+      }
+      return 0;
+    }
+    if (*tune_cmd) {
+      Scenario s = LoadWithSettings(tune_file, sets);
+      const auto r = TuneTracker(s, tune);
+      nlohmann::json grid = nlohmann::json::array();
+      for (const auto& p : r.points) {
+        grid.push_back({{"omega_rad_per_m", p.omega_rad_per_m}, {"zeta", p.zeta}, {"kp_per_m2", p.kp_per_m2},
+                        {"kd_per_m", p.kd_per_m}, {"rms_straight_m", p.rms_straight_m},
+                        {"overshoot_m", p.overshoot_m}, {"admissible", p.admissible}});
+      }
+      if (json) {
+        nlohmann::json j = {{"scenario", s.sim.name}, {"grid", grid}, {"offset_m", tune.offset_m},
+                            {"max_overshoot_frac", tune.max_overshoot_frac}};
+        j["best"] = r.best ? grid[*r.best] : nlohmann::json(nullptr);
+        std::cout << j.dump(2) << std::endl;
+      } else {
+        std::cout << fmt::format("tracker gains on {} ({} repetitions each; overshoot after a {:.2f} m offset, "
+                                 "bound {:.0f} %)\n",
+                                 s.sim.name, s.repetitions, tune.offset_m, 100.0 * tune.max_overshoot_frac);
+        std::cout << "  w (rad/m)  zeta  Kp (1/m2)  Kd (1/m)  RMS straight (cm)  overshoot (cm)\n";
+        for (const auto& p : r.points) {
+          std::cout << fmt::format("  {:9.3f}  {:4.2f}  {:9.4f}  {:8.3f}  {:17.2f}  {:14.2f}{}\n", p.omega_rad_per_m,
+                                   p.zeta, p.kp_per_m2, p.kd_per_m, 100.0 * p.rms_straight_m, 100.0 * p.overshoot_m,
+                                   p.admissible ? "" : "  (over the bound)");
+        }
+        if (r.best) {
+          const auto& b = r.points[*r.best];
+          std::cout << fmt::format("chosen: tracker.kp_per_m2 = {:.4g}, tracker.kd_per_m = {:.4g} (w = {}, zeta = {})\n",
+                                   b.kp_per_m2, b.kd_per_m, b.omega_rad_per_m, b.zeta);
+        }
+      }
+      if (!r.best) {
+        std::cerr << "error: no grid point keeps the overshoot within the bound\n";
+        return 1;
       }
       return 0;
     }

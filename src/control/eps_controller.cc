@@ -7,64 +7,72 @@
 
 namespace ehsteer::control {
 
+namespace {
+constexpr double kFoldBackOff = 0.9;  // I2t hysteresis: the peak returns below this load
+}
+
 void EpsControllerParams::Validate() const {
   RequirePositive("eps.column_per_wheel_deg", column_per_wheel_deg);
-  RequirePositive("eps.max_column_rate_deg_s", max_column_rate_deg_s);
-  RequirePositive("eps.max_column_accel_deg_s2", max_column_accel_deg_s2);
   RequireNonNegative("eps.kp_nm_per_deg", kp_nm_per_deg);
   RequireNonNegative("eps.ki_nm_per_deg_s", ki_nm_per_deg_s);
   RequireNonNegative("eps.kd_nm_s_per_deg", kd_nm_s_per_deg);
+  RequireInRange("eps.derivative_filter_s", derivative_filter_s, 0.0, 1.0);
   RequireNonNegative("eps.integral_limit_nm", integral_limit_nm);
-  RequirePositive("eps.gear_ratio", gear_ratio);
-  RequirePositive("eps.torque_limit_nm", torque_limit_nm);
+  RequireInRange("eps.gear_ratio", gear_ratio, 0.1, 1000.0);
+  RequirePositive("eps.motor_continuous_torque_nm", continuous_torque_nm);
+  RequireInRange("eps.motor_peak_torque_nm", peak_torque_nm, continuous_torque_nm, 100.0 * continuous_torque_nm);
+  RequireInRange("eps.thermal_time_constant_s", thermal_time_constant_s, 0.1, 1e5);
 }
 
 EpsController::EpsController(const EpsControllerParams& params) : params_(params) {
   params_.Validate();
 }
 
-void EpsController::Reset(double column_deg) {
-  ref_ = column_deg;
-  ref_rate_ = 0.0;
+void EpsController::Reset(double encoder_column_deg) {
   integral_ = 0.0;
-  last_error_ = 0.0;
+  last_encoder_ = encoder_column_deg;
+  rate_f_ = 0.0;
   primed_ = true;
+}
+
+void EpsController::Heat(double torque_nm, double dt_s) {
+  const double r = torque_nm / params_.continuous_torque_nm;
+  heat_ += dt_s / params_.thermal_time_constant_s * (r * r - heat_);
+  if (heat_ >= 1.0) folded_back_ = true;
+  if (heat_ <= kFoldBackOff) folded_back_ = false;
 }
 
 EpsControllerOutputs EpsController::Step(const EpsControllerInputs& in, double dt_s) {
   EpsControllerOutputs out;
-  if (!in.engaged || !std::isfinite(in.target_wheel_deg) || !std::isfinite(in.column_deg) ||
-      !(dt_s > 0.0)) {
+  const auto& p = params_;
+  out.torque_limit_nm = folded_back_ ? p.continuous_torque_nm : p.peak_torque_nm;
+  if (!(dt_s > 0.0) || !std::isfinite(dt_s)) {
     primed_ = false;
-    out.column_reference_deg = in.column_deg;
+    out.column_reference_deg = in.encoder_column_deg;
     return out;
   }
-  const auto& p = params_;
-  if (!primed_) Reset(in.column_deg);
-  // Motion profile towards the goal: rate-limited, acceleration-limited, braking in time.
-  const double goal = p.column_per_wheel_deg * in.target_wheel_deg;
-  const double dist = goal - ref_;
-  // Largest speed from which the discrete profile can still stop on the goal (the continuous
-  // sqrt(2 a d) overshoots by one step and would need a jump at arrival).
-  const double adt = p.max_column_accel_deg_s2 * dt_s;
-  const double v_brake = adt * (std::sqrt(0.25 + 2.0 * std::fabs(dist) / (adt * dt_s)) - 0.5);
-  const double v_want = Sign(dist) * std::fmin(p.max_column_rate_deg_s, v_brake);
-  const double dv = p.max_column_accel_deg_s2 * dt_s;
-  ref_rate_ = Clamp(v_want, ref_rate_ - dv, ref_rate_ + dv);
-  ref_ += ref_rate_ * dt_s;
-  if ((dist > 0.0 && ref_ > goal) || (dist < 0.0 && ref_ < goal)) {
-    ref_ = goal;
-    ref_rate_ = 0.0;
+  if (!in.engaged || !std::isfinite(in.target_wheel_deg) || !std::isfinite(in.encoder_column_deg)) {
+    primed_ = false;
+    out.column_reference_deg = in.encoder_column_deg;
+    Heat(0.0, dt_s);  // released: the winding cools
+    return out;
   }
-  const double e = ref_ - in.column_deg;
-  integral_ = Clamp(integral_ + p.ki_nm_per_deg_s * e * dt_s, -p.integral_limit_nm, p.integral_limit_nm);
-  const double de = (e - last_error_) / dt_s;
-  last_error_ = e;
-  const double column_torque = p.kp_nm_per_deg * e + integral_ + p.kd_nm_s_per_deg * de;
+  if (!primed_) Reset(in.encoder_column_deg);
+  const double ref = p.column_per_wheel_deg * in.target_wheel_deg;
+  const double e = ref - in.encoder_column_deg;
+  const double raw_rate = (in.encoder_column_deg - last_encoder_) / dt_s;
+  last_encoder_ = in.encoder_column_deg;
+  rate_f_ += dt_s / (dt_s + p.derivative_filter_s) * (raw_rate - rate_f_);
+  const double column_torque = p.kp_nm_per_deg * e + integral_ - p.kd_nm_s_per_deg * rate_f_;
   const double motor = column_torque / p.gear_ratio;
-  out.motor_torque_nm = Clamp(motor, -p.torque_limit_nm, p.torque_limit_nm);
+  const double limit = out.torque_limit_nm;
+  out.motor_torque_nm = Clamp(motor, -limit, limit);
   out.saturated = out.motor_torque_nm != motor;
-  out.column_reference_deg = ref_;
+  if (!out.saturated || e * motor < 0.0) {
+    integral_ = Clamp(integral_ + p.ki_nm_per_deg_s * e * dt_s, -p.integral_limit_nm, p.integral_limit_nm);
+  }
+  Heat(out.motor_torque_nm, dt_s);
+  out.column_reference_deg = ref;
   return out;
 }
 

@@ -17,7 +17,7 @@ EpsNode::EpsNode(const EpsNodeConfig& config, can::CanPort& channel1)
   config_.Validate();
 }
 
-double EpsNode::Tick(TimeNs now, double column_deg) {
+double EpsNode::Tick(TimeNs now, double encoder_column_deg) {
   can::Frame f;
   TimeNs ts = 0;
   const int capacity = static_cast<int>(pending_.size());
@@ -52,9 +52,10 @@ double EpsNode::Tick(TimeNs now, double column_deg) {
   engaged_ = have_target_ && on_ && now - target_time_ <= config_.target_timeout_ns;
   control::EpsControllerInputs in;
   in.target_wheel_deg = target_deg_;
-  in.column_deg = column_deg;
+  in.encoder_column_deg = encoder_column_deg;
   in.engaged = engaged_;
-  torque_ = controller_.Step(in, dt).motor_torque_nm;
+  last_ = controller_.Step(in, dt);
+  torque_ = last_.motor_torque_nm;
   return torque_;
 }
 

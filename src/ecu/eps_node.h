@@ -1,5 +1,7 @@
 // The EPS module as a network node on channel 1: it follows Target Angle 0x600 with its own
-// controller (control/eps_controller.h). Its motor encoder gives it the column angle directly.
+// controller (control/eps_controller.h) on its motor encoder's angle (motor angle / gear ratio,
+// in column degrees). Its output is the motor torque command (Kt x current reference) that
+// the drive's current regulator follows (plant/hydrostatic_valve.h).
 // The module reacts to a new target only after its processing latency (the thesis measured the
 // EPS starting to discharge oil ~0.2 s after a step; SYSTEM.md 5). A target older than the
 // timeout, or auto-steer off, releases the motor (zero torque).
@@ -16,7 +18,7 @@ namespace ehsteer::ecu {
 struct EpsNodeConfig {
   control::EpsControllerParams controller;
   TimeNs control_period_ns = 1 * kNsPerMs;  ///< the module's position loop
-  TimeNs latency_ns = 120 * kNsPerMs;       ///< from frame to the module acting on it
+  TimeNs latency_ns = 330 * kNsPerMs;       ///< from frame to the module acting on it
   TimeNs target_timeout_ns = 300 * kNsPerMs;
   void Validate() const;
 };
@@ -24,9 +26,13 @@ struct EpsNodeConfig {
 class EpsNode {
  public:
   EpsNode(const EpsNodeConfig& config, can::CanPort& channel1);
-  /// Runs the module; `column_deg` is its encoder reading. Returns the motor torque command.
-  double Tick(TimeNs now, double column_deg);
+  /// Runs the module; `encoder_column_deg` is its motor encoder in column degrees. Returns the
+  /// motor torque command (0: motor released). Never throws.
+  double Tick(TimeNs now, double encoder_column_deg);
   double motor_torque_nm() const { return torque_; }
+  /// The controller's last outputs (reference, torque limit in force, saturation).
+  const control::EpsControllerOutputs& last_outputs() const { return last_; }
+  const control::EpsController& controller() const { return controller_; }
   bool engaged() const { return engaged_; }
   std::uint64_t malformed_frames() const { return malformed_; }
 
@@ -48,6 +54,7 @@ class EpsNode {
   TimeNs target_time_ = 0;
   bool engaged_ = false;
   double torque_ = 0.0;
+  control::EpsControllerOutputs last_;
   TimeNs next_control_ = 0;
   TimeNs last_control_ = -1;
   std::uint64_t malformed_ = 0;

@@ -1,9 +1,9 @@
 add_library(ehsteer_experiments STATIC
-  metrics.cc plot.cc report.cc scenario.cc identify.cc runner.cc reproduce.cc)
+  metrics.cc plot.cc report.cc scenario.cc identify.cc runner.cc reproduce.cc tune_tracker.cc)
 target_link_libraries(ehsteer_experiments PUBLIC ehsteer_sim nlohmann_json::nlohmann_json
                       PRIVATE PkgConfig::TOMLPP)
 
 ehsteer_add_tests(experiments_tests
   SOURCES test/metrics_test.cc test/plot_test.cc test/report_test.cc test/scenario_test.cc
-          test/calibration_test.cc test/field_scenario_test.cc
+          test/calibration_test.cc test/field_scenario_test.cc test/tune_tracker_test.cc
   LIBS ehsteer_experiments)

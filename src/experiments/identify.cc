@@ -1,6 +1,7 @@
 #include "experiments/identify.h"
 
 #include <cmath>
+#include <span>
 
 #include "common/error.h"
 #include "experiments/metrics.h"
@@ -87,25 +88,58 @@ ValveFit FitValveTransform(const std::vector<ValvePoint>& points, double min_rat
   return fit;
 }
 
-double IdentifyDeadTime(const sim::SimConfig& base) {
+std::string ToString(DeadTimeMethod method) {
+  return method == DeadTimeMethod::kFirstMotion ? "first-motion" : "sine-lag";
+}
+
+DeadTimeMethod ParseDeadTimeMethod(const std::string& field, const std::string& text) {
+  if (text == "first-motion") return DeadTimeMethod::kFirstMotion;
+  if (text == "sine-lag") return DeadTimeMethod::kSineLag;
+  ThrowConfigError(field, "\"" + text + "\"", "must be one of \"first-motion\", \"sine-lag\"");
+}
+
+namespace {
+constexpr double kDtStepDeg = 5.0;        // first-motion: the step
+constexpr double kDtSineAmplitudeDeg = 5.0;  // sine-lag: the thesis's HIL sine (SYSTEM.md 10)
+constexpr double kDtSineFrequencyHz = 0.25;
+constexpr double kDtRunInS = 2.0;
+constexpr int kDtSinePeriods = 3;
+constexpr double kDtMaxLagS = 1.5;
+}  // namespace
+
+double IdentifyDeadTime(const sim::SimConfig& base, DeadTimeMethod method) {
   sim::SimConfig c = base;
-  c.name = base.name + " (dead-time identification)";
+  c.name = base.name + " (dead-time identification, " + ToString(method) + ")";
   c.system = sim::SteeringSystem::kEhpv;
   c.sinks.clear();
   c.target = sim::TargetProfile{};
-  c.target.kind = sim::TargetKind::kStep;
-  c.target.amplitude_deg = 5.0;
-  c.target.start_s = 0.5;
   c.target.offset_deg = base.initial_angle_deg;
-  c.duration_s = 2.0;
   c.ecu.controller.dead_time_enabled = false;
   c.ecu.controller.static_friction_enabled = false;
   c.field.path.kind = sim::PathKind::kNone;  // a field scenario: same load and speed, no tracker
   if (c.load.kind == sim::LoadKind::kHil && c.load.orifice_area_mm2 <= 0.0) c.load.peak_load_n = 0.0;
+  if (method == DeadTimeMethod::kFirstMotion) {
+    c.target.kind = sim::TargetKind::kStep;
+    c.target.amplitude_deg = kDtStepDeg;
+    c.target.start_s = 0.5;
+    c.duration_s = 2.0;
+    const auto r = sim::RunSimulation(c);
+    const auto fm = FirstMotionS(r.series.t_s, r.series.measured_deg, c.target.start_s, 0.1);
+    if (!fm) throw ConfigError("identify deadtime: the wheel did not move within 1.5 s of the step");
+    return *fm;
+  }
+  c.target.kind = sim::TargetKind::kSine;
+  c.target.amplitude_deg = kDtSineAmplitudeDeg;
+  c.target.frequency_hz = kDtSineFrequencyHz;
+  c.target.start_s = 0.0;
+  c.duration_s = kDtRunInS + kDtSinePeriods / kDtSineFrequencyHz;
   const auto r = sim::RunSimulation(c);
-  const auto fm = FirstMotionS(r.series.t_s, r.series.measured_deg, c.target.start_s, 0.1);
-  if (!fm) throw ConfigError("identify deadtime: the wheel did not move within 1.5 s of the step");
-  return *fm;
+  std::size_t i0 = 0;
+  while (i0 < r.series.t_s.size() && r.series.t_s[i0] < kDtRunInS) ++i0;
+  const auto from = [&](const std::vector<double>& v) { return std::span<const double>(v).subspan(i0); };
+  const auto lag = LagS(from(r.series.t_s), from(r.series.target_deg), from(r.series.measured_deg), kDtMaxLagS);
+  if (!lag) throw ConfigError("identify deadtime: no lag of the steered angle behind the sine target was found");
+  return *lag;
 }
 
 }  // namespace ehsteer::experiments

@@ -4,8 +4,14 @@
 // steady steering rate is the mean rate while the wheel crosses -5..+5 deg. The inverse valve
 // transform  setpoint = a * exp(b * rate)  is fitted by linear least squares on
 // ln(setpoint) = ln(a) + b * rate; R2 is that regression's coefficient of determination.
-// Dead time: closed loop with the plain proportional controller, a 5 deg target step; the dead
-// time is the time from the step until the measured angle first moves 0.1 deg.
+// Dead time tau_DT (SYSTEM.md 6, eq. 9-11: q_o(t) = q_i(t - tau)), two identifications on the
+// closed loop of the scenario with the dead-time and static-friction terms off (the loop the
+// dead-time term will be added to; its dead-band setting kept):
+//   first-motion: a 5 deg target step; tau = time from the step until the measured angle first
+//                 moves 0.1 deg (transport delay only: network, valve reaction, breakaway);
+//   sine-lag:     the thesis's HIL sine (5 deg, 0.25 Hz); tau = the cross-correlation lag of
+//                 the measured angle behind the target over three periods after 2 s of run-in
+//                 (includes the loop's own lag). The default (docs/controllers.md).
 #pragma once
 
 #include <optional>
@@ -39,7 +45,13 @@ ValveIdentification IdentifyValve(const sim::SimConfig& base, double flow_lpm,
                                   std::vector<double> setpoints = {});
 /// Least squares fit of sp = a exp(b rate) over points with a rate > min_rate.
 ValveFit FitValveTransform(const std::vector<ValvePoint>& points, double min_rate_deg_s = 0.5);
-/// The dead time of the closed loop in `base` (network, actuator, breakaway) [s].
-double IdentifyDeadTime(const sim::SimConfig& base);
+enum class DeadTimeMethod { kFirstMotion, kSineLag };
+/// "first-motion" / "sine-lag" (the CLI's and the scenario key's spelling).
+std::string ToString(DeadTimeMethod method);
+/// Parses the spelling above; throws ConfigError naming `field` and the value.
+DeadTimeMethod ParseDeadTimeMethod(const std::string& field, const std::string& text);
+/// The dead time of the closed loop in `base` by `method` [s]. Throws ConfigError if the wheel
+/// does not move (first-motion) or no lag is found (sine-lag).
+double IdentifyDeadTime(const sim::SimConfig& base, DeadTimeMethod method = DeadTimeMethod::kSineLag);
 
 }  // namespace ehsteer::experiments

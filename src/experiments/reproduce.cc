@@ -145,6 +145,27 @@ std::string IdentifyValveForReport(const std::string& out_dir, const sim::SimCon
   return notes + "thesis (HIL, 19.3 L/min): setpoint = 32.569 exp(0.0408 rate), R2 = 0.9903";
 }
 
+// Both dead-time identifications (docs/controllers.md) on every EHPV scenario that
+// identifies its tau_DT, one line each, and which one the run used.
+std::string DeadTimesForReport(const std::vector<Scenario>& scenarios) {
+  std::string notes;
+  for (const auto& sc : scenarios) {
+    if (sc.sim.system != sim::SteeringSystem::kEhpv || !sc.sim.ecu.controller.dead_time_enabled ||
+        sc.tau_dt_given) {
+      continue;
+    }
+    try {
+      const double fm = IdentifyDeadTime(sc.sim, DeadTimeMethod::kFirstMotion);
+      const double sl = IdentifyDeadTime(sc.sim, DeadTimeMethod::kSineLag);
+      notes += fmt::format("{:<28} first-motion {:.3f} s   sine-lag {:.3f} s   used: {}\n", sc.sim.name, fm, sl,
+                           ToString(sc.tau_dt_method));
+    } catch (const std::exception& ex) {
+      notes += fmt::format("{:<28} not identified: {}\n", sc.sim.name, ex.what());
+    }
+  }
+  return notes;
+}
+
 }  // namespace
 
 int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
@@ -222,6 +243,14 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
   if (!valve_plot.empty()) valve.plots.push_back(fs::path(valve_plot).filename().string());
   entries.push_back(valve);
   table << valve.notes << "\n";
+  if (opt.progress) std::cerr << "dead-time identification, both methods ...\n";
+  ReportEntry dead;
+  dead.name = "dead-time identification (SYSTEM.md 6, eq. 9-11; docs/controllers.md)";
+  dead.notes = DeadTimesForReport(scenarios);
+  if (!dead.notes.empty()) {
+    entries.push_back(dead);
+    table << "tau_DT by both identifications:\n" << dead.notes;
+  }
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::string report = (fs::path(opt.out_dir) / "index.html").string();

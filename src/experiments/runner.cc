@@ -61,7 +61,7 @@ void WriteCsv(const std::string& path, const sim::SimSeries& s, const std::vecto
 double ResolveDeadTime(Scenario& s) {
   if (!s.tau_dt_given && s.sim.system == sim::SteeringSystem::kEhpv &&
       s.sim.ecu.controller.dead_time_enabled) {
-    s.sim.ecu.controller.tau_dt_s = IdentifyDeadTime(s.sim);
+    s.sim.ecu.controller.tau_dt_s = IdentifyDeadTime(s.sim, s.tau_dt_method);
   }
   return s.sim.ecu.controller.tau_dt_s;
 }
@@ -255,7 +255,8 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
       {"tau_dt_s", ehpv ? nlohmann::json(tau) : nlohmann::json(nullptr)},
       {"tau_dt_source", !ehpv || !sc.sim.ecu.controller.dead_time_enabled
                             ? "n/a (dead-time compensation off)"
-                            : (sc.tau_dt_given ? "scenario" : "identified (identify deadtime)")},
+                            : (sc.tau_dt_given ? std::string("scenario")
+                                               : "identified (identify deadtime --method " + ToString(sc.tau_dt_method) + ")")},
       {"hil_orifice_area_mm2", out.result.hil_orifice_area_mm2},
       {"hil_orifice_source", orifice_searched ? "searched for the peak load" : "scenario"},
       {"plant_step_s", sc.sim.plant_step_s},

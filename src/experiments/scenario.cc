@@ -176,6 +176,9 @@ class Registry {
     Number("controller.max_setpoint", &k.max_setpoint);
     Bool("controller.dead_time", &k.dead_time_enabled);
     Number("controller.tau_dt_s", &k.tau_dt_s, [this] { s_.tau_dt_given = true; });
+    String("controller.tau_dt_method",
+           [this](const std::string& where, const std::string& v) { s_.tau_dt_method = ParseDeadTimeMethod(where, v); },
+           [this] { return ToString(s_.tau_dt_method); });
     Bool("controller.dead_band", &k.dead_band_enabled);
     Number("controller.transform_a", &k.transform_a);
     Number("controller.transform_b_per_deg_s", &k.transform_b_per_deg_s);
@@ -201,21 +204,33 @@ class Registry {
 
     auto& e = c.eps.controller;
     Number("eps.column_per_wheel_deg", &e.column_per_wheel_deg);
-    Number("eps.max_column_rate_deg_s", &e.max_column_rate_deg_s);
-    Number("eps.max_column_accel_deg_s2", &e.max_column_accel_deg_s2);
     Number("eps.kp_nm_per_deg", &e.kp_nm_per_deg);
     Number("eps.ki_nm_per_deg_s", &e.ki_nm_per_deg_s);
     Number("eps.kd_nm_s_per_deg", &e.kd_nm_s_per_deg);
+    Number("eps.derivative_filter_s", &e.derivative_filter_s);
     Number("eps.integral_limit_nm", &e.integral_limit_nm);
-    Number("eps.torque_limit_nm", &e.torque_limit_nm);
+    Number("eps.thermal_time_constant_s", &e.thermal_time_constant_s);
     Seconds("eps.control_period_s", &c.eps.control_period_ns);
     Seconds("eps.latency_s", &c.eps.latency_ns);
     Seconds("eps.target_timeout_s", &c.eps.target_timeout_ns);
     auto& h = c.plant.hydrostatic;
-    Number("eps.motor_rotor_inertia_kg_m2", &h.motor_rotor_inertia_kg_m2);
-    Number("eps.motor_peak_torque_nm", &h.motor_peak_torque_nm);
-    Number("eps.motor_no_load_speed_rpm", &h.motor_no_load_speed_rpm);
+    auto& mo = h.motor;
+    // The module is configured for its motor and gears: these keys set the plant and the module.
+    Number("eps.motor_peak_torque_nm", &mo.peak_torque_nm, [&c] { c.eps.controller.peak_torque_nm = c.plant.hydrostatic.motor.peak_torque_nm; });
+    Number("eps.motor_continuous_torque_nm", &mo.continuous_torque_nm,
+           [&c] { c.eps.controller.continuous_torque_nm = c.plant.hydrostatic.motor.continuous_torque_nm; });
     Number("eps.gear_ratio", &h.gear_ratio, [&c] { c.eps.controller.gear_ratio = c.plant.hydrostatic.gear_ratio; });
+    Number("eps.motor_supply_voltage_v", &mo.supply_voltage_v);
+    Number("eps.motor_no_load_speed_rpm", &mo.no_load_speed_rpm);
+    Number("eps.motor_rated_power_w", &mo.rated_power_w);
+    Number("eps.motor_rotor_inertia_kg_m2", &mo.rotor_inertia_kg_m2);
+    Number("eps.motor_electrical_time_constant_s", &mo.electrical_time_constant_s);
+    Number("eps.motor_current_loop_bandwidth_hz", &mo.current_loop_bandwidth_hz);
+    Number("eps.gear_efficiency", &h.gear_efficiency);
+    Number("eps.backlash_deg", &h.backlash_deg);
+    Number("eps.link_stiffness_nm_per_rad", &h.link_stiffness_nm_per_rad);
+    Number("eps.link_damping_nm_s_rad", &h.link_damping_nm_s_rad);
+    Number("eps.gear_damping_nm_s_rad", &h.gear_damping_nm_s_rad);
 
     Number("hydrostatic.overlap_deg", &h.overlap_deg);
     Number("hydrostatic.max_deflection_deg", &h.max_deflection_deg);
@@ -228,6 +243,7 @@ class Registry {
     Number("hydrostatic.spring_preload_nm", &h.spring_preload_nm);
     Number("hydrostatic.column_inertia_kg_m2", &h.column_inertia_kg_m2);
     Number("hydrostatic.column_friction_nm", &h.column_friction_nm);
+    Number("hydrostatic.pressure_friction_nm_per_mpa", &h.pressure_friction_nm_per_mpa);
     Number("hydrostatic.column_damping_nm_s_rad", &h.column_damping_nm_s_rad);
 
     auto& v = c.plant.ehpv;

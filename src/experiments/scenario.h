@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "experiments/identify.h"
 #include "sim/hil_simulation.h"
 
 namespace ehsteer::experiments {
@@ -19,6 +20,8 @@ struct Scenario {
   std::string description;
   sim::SimConfig sim;
   bool tau_dt_given = false;       ///< controller.tau_dt_s set explicitly
+  /// How tau_DT is identified when not given (controller.tau_dt_method; docs/controllers.md).
+  DeadTimeMethod tau_dt_method = DeadTimeMethod::kSineLag;
   double metrics_start_s = 2.0;    ///< metrics of periodic tests skip the start-up before this
   double first_motion_threshold_deg = 0.1;
   /// Runs of the test, as the thesis repeated its field tests; run i (from 0) adds

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "common/error.h"
 #include "common/units.h"
 
@@ -24,6 +26,63 @@ double SolveSupplyRoot(double a, double b, double q, double pc) {
 }
 }  // namespace
 
+void EpsMotorParams::Validate() const {
+  RequireInRange("eps.motor_supply_voltage_v", supply_voltage_v, 1.0, 1000.0);
+  RequirePositive("eps.motor_no_load_speed_rpm", no_load_speed_rpm);
+  RequirePositive("eps.motor_continuous_torque_nm", continuous_torque_nm);
+  RequireInRange("eps.motor_peak_torque_nm", peak_torque_nm, continuous_torque_nm, 100.0 * continuous_torque_nm);
+  RequirePositive("eps.motor_rated_power_w", rated_power_w);
+  const double rated_rpm = rated_power_w / continuous_torque_nm * 60.0 / (2.0 * kPi);
+  if (!(rated_rpm < no_load_speed_rpm)) {
+    ThrowConfigError("eps.motor_rated_power_w", fmt::format("{}", rated_power_w),
+                     fmt::format("puts the rated speed ({:.0f} rpm at {} N m) at or above the no-load speed {} rpm",
+                                 rated_rpm, continuous_torque_nm, no_load_speed_rpm));
+  }
+  RequirePositive("eps.motor_rotor_inertia_kg_m2", rotor_inertia_kg_m2);
+  RequireInRange("eps.motor_electrical_time_constant_s", electrical_time_constant_s, 1e-6, 1.0);
+  RequireInRange("eps.motor_current_loop_bandwidth_hz", current_loop_bandwidth_hz, 1.0, 1e5);
+}
+
+double EpsMotorParams::TorqueConstantNmPerA() const {
+  return supply_voltage_v / RpmToRadS(no_load_speed_rpm);
+}
+
+double EpsMotorParams::ResistanceOhm() const {
+  // The rated point (P / T_cont, T_cont) lies on T = Kt (U - Kt omega) / R.
+  const double kt = TorqueConstantNmPerA();
+  const double omega_rated = rated_power_w / continuous_torque_nm;
+  return kt * (supply_voltage_v - kt * omega_rated) / continuous_torque_nm;
+}
+
+double EpsMotorParams::InductanceH() const { return electrical_time_constant_s * ResistanceOhm(); }
+double EpsMotorParams::PeakCurrentA() const { return peak_torque_nm / TorqueConstantNmPerA(); }
+
+EpsMotor::EpsMotor(const EpsMotorParams& params) : params_(params) {
+  params_.Validate();
+  kt_ = params_.TorqueConstantNmPerA();
+  r_ohm_ = params_.ResistanceOhm();
+  tau_e_s_ = params_.electrical_time_constant_s;
+  i_peak_a_ = params_.PeakCurrentA();
+  const double w_c = 2.0 * kPi * params_.current_loop_bandwidth_hz;
+  kp_v_per_a_ = params_.InductanceH() * w_c;
+  ki_v_per_a_s_ = r_ohm_ * w_c;
+}
+
+double EpsMotor::Step(double torque_cmd_nm, double omega_motor_rad_s, double dt_s) {
+  const double i_ref = std::isfinite(torque_cmd_nm) ? Clamp(torque_cmd_nm / kt_, -i_peak_a_, i_peak_a_) : 0.0;
+  const double back_emf = kt_ * omega_motor_rad_s;
+  const double e = i_ref - i_a_;
+  const double u_free = kp_v_per_a_ * e + integral_v_ + back_emf;  // back-EMF feedforward
+  const double u_max = params_.supply_voltage_v;
+  u_v_ = Clamp(u_free, -u_max, u_max);
+  // Anti-windup: integrate only while the voltage is free or the error unwinds it.
+  if (u_v_ == u_free || e * u_free < 0.0) integral_v_ += ki_v_per_a_s_ * e * dt_s;
+  // The winding, exact over the step for a held voltage and speed.
+  const double a = std::exp(-dt_s / tau_e_s_);
+  i_a_ = a * i_a_ + (1.0 - a) * (u_v_ - back_emf) / r_ohm_;
+  return kt_ * i_a_;
+}
+
 void HydrostaticValveParams::Validate() const {
   RequireInRange("hydrostatic.overlap_deg", overlap_deg, 0.0, 30.0);
   RequireInRange("hydrostatic.max_deflection_deg", max_deflection_deg, overlap_deg + 0.5, 45.0);
@@ -36,18 +95,23 @@ void HydrostaticValveParams::Validate() const {
   RequireNonNegative("hydrostatic.spring_preload_nm", spring_preload_nm);
   RequirePositive("hydrostatic.column_inertia_kg_m2", column_inertia_kg_m2);
   RequireNonNegative("hydrostatic.column_friction_nm", column_friction_nm);
+  RequireNonNegative("hydrostatic.pressure_friction_nm_per_mpa", pressure_friction_nm_per_mpa);
   RequireNonNegative("hydrostatic.column_damping_nm_s_rad", column_damping_nm_s_rad);
-  RequirePositive("eps.motor_rotor_inertia_kg_m2", motor_rotor_inertia_kg_m2);
-  RequirePositive("eps.motor_peak_torque_nm", motor_peak_torque_nm);
-  RequirePositive("eps.motor_no_load_speed_rpm", motor_no_load_speed_rpm);
-  RequirePositive("eps.gear_ratio", gear_ratio);
+  motor.Validate();
+  RequireInRange("eps.gear_ratio", gear_ratio, 0.1, 1000.0);
+  RequireInRange("eps.gear_efficiency", gear_efficiency, 0.05, 1.0);
+  RequireInRange("eps.backlash_deg", backlash_deg, 0.0, 30.0);
+  RequireInRange("eps.link_stiffness_nm_per_rad", link_stiffness_nm_per_rad, 1.0, 1e7);
+  RequireNonNegative("eps.link_damping_nm_s_rad", link_damping_nm_s_rad);
+  RequireNonNegative("eps.gear_damping_nm_s_rad", gear_damping_nm_s_rad);
 }
 
-HydrostaticValve::HydrostaticValve(const HydrostaticValveParams& params) : params_(params) {
+HydrostaticValve::HydrostaticValve(const HydrostaticValveParams& params)
+    : params_(params), motor_(params.motor) {
   params_.Validate();
   displacement_m3_rad_ = params_.displacement_cc_rev * 1e-6 / (2.0 * kPi);
-  inertia_ = params_.column_inertia_kg_m2 +
-             params_.gear_ratio * params_.gear_ratio * params_.motor_rotor_inertia_kg_m2;
+  gear_inertia_ = params_.gear_ratio * params_.gear_ratio * params_.motor.rotor_inertia_kg_m2;
+  half_backlash_rad_ = 0.5 * DegToRad(params_.backlash_deg);
 }
 
 HydrostaticFlows HydrostaticValve::Flows(const Oil& oil, double supply_m3_s, double p_a_pa,
@@ -103,39 +167,98 @@ HydrostaticFlows HydrostaticValve::Flows(const Oil& oil, double supply_m3_s, dou
   return f;
 }
 
-void HydrostaticValve::Step(double motor_torque_cmd_nm, double metering_flow_m3_s, double dt_s) {
-  const auto& p = params_;
-  // Motor torque-speed line: the available torque falls to zero at the no-load speed.
-  const double omega_motor = p.gear_ratio * omega_c_rad_s_;
-  const double omega_nl = RpmToRadS(p.motor_no_load_speed_rpm);
-  double t_avail = p.motor_peak_torque_nm;
-  if (motor_torque_cmd_nm * omega_motor > 0.0) {
-    t_avail *= std::max(0.0, 1.0 - std::fabs(omega_motor) / omega_nl);
-  }
-  const double t_cmd = std::isfinite(motor_torque_cmd_nm) ? motor_torque_cmd_nm : 0.0;
-  motor_torque_nm_ = Clamp(t_cmd, -t_avail, t_avail);
+namespace {
+// The new gear and column rates of one step for a link torque T_link = t0 + kk (w_g' - w_c')
+// (kk = 0, t0 = 0: gears not in contact), backward Euler in the rates.
+struct Rates {
+  double w_g = 0.0;
+  double w_c = 0.0;
+  double t_link = 0.0;
+};
+struct TwoMass {
+  double j_g, j_c, b_g, b_c, dt;
+  double w_g, w_c;  // rates at the start of the step
+  double f_g;       // drive torque on the gear side (N eta T_m)
+  double t_spring;  // centring springs on the column
+  double t_fric;    // Coulomb friction level on the column
 
-  theta_m_rad_ += metering_flow_m3_s / displacement_m3_rad_ * dt_s;
-  const double phi_deg = deflection_deg();
-  const double t_spring = p.spring_nm_per_deg * phi_deg + p.spring_preload_nm * Sign(phi_deg);
-  const double t_drive = p.gear_ratio * motor_torque_nm_ - t_spring;
-  if (omega_c_rad_s_ == 0.0 && std::fabs(t_drive) <= p.column_friction_nm) {
-    // Column sticks; the spring cannot pull it back through its own friction.
-  } else {
-    const double dir = omega_c_rad_s_ != 0.0 ? Sign(omega_c_rad_s_) : Sign(t_drive);
-    const double w = omega_c_rad_s_;
-    double w_new = (w + dt_s / inertia_ * (t_drive - dir * p.column_friction_nm)) /
-                   (1.0 + dt_s / inertia_ * p.column_damping_nm_s_rad);
-    if (w_new * dir < 0.0) w_new = 0.0;
-    omega_c_rad_s_ = w_new;
-    theta_c_rad_ += w_new * dt_s;
+  Rates Solve(double kk, double t0, bool column_stuck, double dir) const {
+    Rates r;
+    const double a11 = j_g + dt * (b_g + kk);
+    const double r1 = j_g * w_g + dt * (f_g - t0);
+    if (column_stuck) {
+      r.w_g = r1 / a11;
+    } else {
+      const double a12 = -dt * kk;
+      const double a22 = j_c + dt * (b_c + kk);
+      const double r2 = j_c * w_c + dt * (t0 - t_spring - dir * t_fric);
+      const double det = a11 * a22 - a12 * a12;
+      r.w_g = (r1 * a22 - a12 * r2) / det;
+      r.w_c = (a11 * r2 - a12 * r1) / det;
+    }
+    r.t_link = t0 + kk * (r.w_g - r.w_c);
+    return r;
   }
+  // Karnopp stiction on the column: it sticks at zero rate while the net torque stays within
+  // the friction level, and a rate that would reverse stops at zero instead.
+  Rates WithFriction(double kk, double t0) const {
+    const Rates stuck = Solve(kk, t0, true, 0.0);
+    double dir = Sign(w_c);
+    if (dir == 0.0) {
+      const double net = stuck.t_link - t_spring;
+      if (std::fabs(net) <= t_fric) return stuck;
+      dir = Sign(net);
+    }
+    const Rates slide = Solve(kk, t0, false, dir);
+    return slide.w_c * dir < 0.0 ? stuck : slide;
+  }
+};
+}  // namespace
+
+void HydrostaticValve::Step(double motor_torque_cmd_nm, double metering_flow_m3_s, double supply_pressure_pa,
+                            double dt_s) {
+  const auto& p = params_;
+  const double t_motor = motor_.Step(motor_torque_cmd_nm, p.gear_ratio * omega_g_rad_s_, dt_s);
+
+  const double rotor_rate = metering_flow_m3_s / displacement_m3_rad_;
+  theta_m_rad_ += rotor_rate * dt_s;
+  const double phi_deg = deflection_deg();
+  TwoMass m;
+  m.j_g = gear_inertia_;
+  m.j_c = p.column_inertia_kg_m2;
+  m.b_g = p.gear_damping_nm_s_rad;
+  m.b_c = p.column_damping_nm_s_rad;
+  m.dt = dt_s;
+  m.w_g = omega_g_rad_s_;
+  m.w_c = omega_c_rad_s_;
+  m.f_g = p.gear_ratio * p.gear_efficiency * t_motor;
+  m.t_spring = p.spring_nm_per_deg * phi_deg + p.spring_preload_nm * Sign(phi_deg);
+  m.t_fric = p.column_friction_nm +
+             p.pressure_friction_nm_per_mpa * std::max(0.0, std::isfinite(supply_pressure_pa) ? supply_pressure_pa : 0.0) * 1e-6;
+
+  // Backlash: the gears touch when |delta| passes half the play, on the side of delta.
+  const double delta = theta_g_rad_ - theta_c_rad_;
+  const Rates free = m.WithFriction(0.0, 0.0);
+  const double delta_next = delta + dt_s * (free.w_g - free.w_c);
+  Rates r = free;
+  if (std::fabs(delta) > half_backlash_rad_ || std::fabs(delta_next) > half_backlash_rad_) {
+    const double side = std::fabs(delta_next) > half_backlash_rad_ ? Sign(delta_next) : Sign(delta);
+    const double t0 = p.link_stiffness_nm_per_rad * (delta - side * half_backlash_rad_);
+    const double kk = p.link_stiffness_nm_per_rad * dt_s + p.link_damping_nm_s_rad;
+    const Rates contact = m.WithFriction(kk, t0);
+    if (contact.t_link * side > 0.0) r = contact;  // a link never pulls: else they part
+  }
+  omega_g_rad_s_ = r.w_g;
+  omega_c_rad_s_ = r.w_c;
+  link_torque_nm_ = r.t_link;
+  theta_g_rad_ += r.w_g * dt_s;
+  theta_c_rad_ += r.w_c * dt_s;
+
   // Cross-pin stop: the column cannot lead the rotor by more than max_deflection.
   const double max_rad = DegToRad(p.max_deflection_deg);
   const double lead = theta_c_rad_ - theta_m_rad_;
   if (std::fabs(lead) > max_rad) {
     theta_c_rad_ = theta_m_rad_ + std::copysign(max_rad, lead);
-    const double rotor_rate = metering_flow_m3_s / displacement_m3_rad_;
     if ((omega_c_rad_s_ - rotor_rate) * lead > 0.0) omega_c_rad_s_ = rotor_rate;
   }
 }
@@ -144,6 +267,7 @@ double HydrostaticValve::column_angle_deg() const { return RadToDeg(theta_c_rad_
 double HydrostaticValve::rotor_angle_deg() const { return RadToDeg(theta_m_rad_); }
 double HydrostaticValve::deflection_deg() const { return RadToDeg(theta_c_rad_ - theta_m_rad_); }
 double HydrostaticValve::column_rate_deg_s() const { return RadToDeg(omega_c_rad_s_); }
+double HydrostaticValve::motor_encoder_deg() const { return RadToDeg(theta_g_rad_); }
 
 double HydrostaticValve::ColumnDegPerStrokeM(double cylinder_area_m2) const {
   return 360.0 * cylinder_area_m2 / (params_.displacement_cc_rev * 1e-6);

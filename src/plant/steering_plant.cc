@@ -52,7 +52,7 @@ const SteeringPlantOutputs& SteeringPlant::Step(const SteeringPlantInputs& in, T
   if (in.automatic_mode) ef = ehpv_.Flows(oil_, q_pump, cs.p_a_pa, cs.p_b_pa, 0.0, relief);
   const double q_downstream = std::max(0.0, q_pump - ef.q_pump_used_m3_s);
   const HydrostaticFlows hf = hydrostatic_.Flows(oil_, q_downstream, cs.p_a_pa, cs.p_b_pa, relief);
-  hydrostatic_.Step(in.eps_torque_nm, hf.metering_flow_m3_s, dt_s);
+  hydrostatic_.Step(in.eps_torque_nm, hf.metering_flow_m3_s, hf.supply_pressure_pa, dt_s);
 
   CylinderInputs ci;
   ci.q_a_m3_s = ef.q_a_m3_s + hf.q_a_m3_s;
@@ -79,6 +79,7 @@ const SteeringPlantOutputs& SteeringPlant::Step(const SteeringPlantInputs& in, T
   out_.column_deg = hydrostatic_.column_angle_deg();
   out_.deflection_deg = hydrostatic_.deflection_deg();
   out_.motor_torque_nm = hydrostatic_.motor_torque_nm();
+  out_.motor_current_a = hydrostatic_.motor_current_a();
   return out_;
 }
 

@@ -47,7 +47,7 @@ struct SteeringPlantInputs {
   bool automatic_mode = true;
   double ehpv_command = 0.0;  ///< signed spool command, set-point / 250
   bool ehpv_block = true;
-  double eps_torque_nm = 0.0;
+  double eps_torque_nm = 0.0;  ///< EPS module's torque command (its current reference x Kt)
   double load_quadratic_n_s2_m2 = 0.0;
   double extra_static_n = 0.0;
   double extra_coulomb_n = 0.0;
@@ -69,7 +69,8 @@ struct SteeringPlantOutputs {
   double friction_force_n = 0.0;
   double column_deg = 0.0;
   double deflection_deg = 0.0;
-  double motor_torque_nm = 0.0;
+  double motor_torque_nm = 0.0;    ///< EPS motor torque, Kt x current
+  double motor_current_a = 0.0;
 };
 
 class SteeringPlant {

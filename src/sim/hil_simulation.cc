@@ -221,7 +221,7 @@ void HilRig::ServiceNodes(TimeNs now) {
   // The ECU's control runs 1 ms after the sensor samples: unsynchronised nodes.
   if (ecu_ && now >= ecu_phase_ns_) ecu_->Tick(now);
   pved_.Tick(now);
-  if (!ehpv_) in_.eps_torque_nm = eps_.Tick(now, plant_.hydrostatic().column_angle_deg());
+  if (!ehpv_) in_.eps_torque_nm = eps_.Tick(now, plant_.hydrostatic().motor_encoder_deg());
   const auto& o = plant_.outputs();
   const double pct = config_.pump_flow_lpm > 0.0 ? 100.0 * o.ehpv_flow_lpm / config_.pump_flow_lpm : 0.0;
   pved_.SetEstimatedFlowPct(o.spool > 0 ? pct : 0.0, o.spool < 0 ? pct : 0.0);

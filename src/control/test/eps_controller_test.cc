@@ -9,32 +9,90 @@ namespace {
 
 constexpr double kDt = 0.001;
 
-TEST(EpsControllerTest, ReferenceRespectsRateAndAccelerationLimits) {
+TEST(EpsControllerTest, AStepAsksForThePeakTorqueAtOnceWithoutAMotionProfile) {
+  // The column's speed and acceleration come from the motor's torque (docs/plant.md), so a
+  // large step saturates the current limit on the first step.
   EpsControllerParams p;
   EpsController c(p);
-  double last_ref = 0.0, last_rate = 0.0;
-  for (int i = 0; i < 3000; ++i) {
-    const auto out = c.Step({10.0, last_ref, true}, kDt);  // a column that follows exactly
-    const double rate = (out.column_reference_deg - last_ref) / kDt;
-    EXPECT_LE(std::fabs(rate), p.max_column_rate_deg_s + 1e-6);
-    EXPECT_LE(std::fabs(rate - last_rate) / kDt, p.max_column_accel_deg_s2 * 1.05);
-    last_ref = out.column_reference_deg;
-    last_rate = rate;
-  }
-  EXPECT_NEAR(last_ref, 10.0 * p.column_per_wheel_deg, 1e-9);
+  const auto out = c.Step({10.0, 0.0, true}, kDt);
+  EXPECT_EQ(out.motor_torque_nm, p.peak_torque_nm);
+  EXPECT_TRUE(out.saturated);
+  EXPECT_DOUBLE_EQ(out.column_reference_deg, 10.0 * p.column_per_wheel_deg);
 }
 
-TEST(EpsControllerTest, TorqueIsCurrentLimited) {
+TEST(EpsControllerTest, TorqueIsCurrentLimitedInBothDirections) {
   EpsController c{EpsControllerParams{}};
   c.Step({10.0, 0.0, true}, kDt);
-  const auto out = c.Step({10.0, -500.0, true}, kDt);
-  EXPECT_EQ(out.motor_torque_nm, EpsControllerParams{}.torque_limit_nm);
-  EXPECT_TRUE(out.saturated);
+  EXPECT_EQ(c.Step({-10.0, 500.0, true}, kDt).motor_torque_nm, -EpsControllerParams{}.peak_torque_nm);
 }
 
-TEST(EpsControllerTest, ReleasesTheMotorWhenDisengaged) {
+TEST(EpsControllerTest, ProportionalTermIsColumnTorqueOverTheGearRatio) {
+  EpsControllerParams p;
+  p.ki_nm_per_deg_s = 0.0;
+  p.kd_nm_s_per_deg = 0.0;
+  EpsController c(p);
+  const double e_col = 1.0;  // one column degree of error
+  const auto out = c.Step({e_col / p.column_per_wheel_deg, 0.0, true}, kDt);
+  EXPECT_NEAR(out.motor_torque_nm, p.kp_nm_per_deg * e_col / p.gear_ratio, 1e-12);
+  EXPECT_FALSE(out.saturated);
+}
+
+TEST(EpsControllerTest, TheIntegralDoesNotWindUpWhileTheCurrentIsLimited) {
+  EpsControllerParams p;
+  p.kd_nm_s_per_deg = 0.0;
+  EpsController c(p);
+  for (int i = 0; i < 2000; ++i) c.Step({10.0, 0.0, true}, kDt);  // held: 120 column deg short
+  // Arriving on the reference: no stored integral pushes it past.
+  const auto out = c.Step({10.0, 10.0 * p.column_per_wheel_deg, true}, kDt);
+  EXPECT_NEAR(out.motor_torque_nm, 0.0, 1e-9);
+}
+
+TEST(EpsControllerTest, SustainedPeakTorqueFoldsBackToTheContinuousRatingAfterTheI2tTime) {
+  EpsControllerParams p;
+  EpsController c(p);
+  const double r2 = std::pow(p.peak_torque_nm / p.continuous_torque_nm, 2);
+  const double t_fold = p.thermal_time_constant_s * std::log(r2 / (r2 - 1.0));  // heat reaches 1
+  double folded_at = NAN;
+  for (int i = 1; i <= 30000 && std::isnan(folded_at); ++i) {
+    c.Step({10.0, 0.0, true}, kDt);
+    if (c.thermally_limited()) folded_at = i * kDt;
+  }
+  EXPECT_NEAR(folded_at, t_fold, 0.01 * t_fold);
+  EXPECT_EQ(c.Step({10.0, 0.0, true}, kDt).motor_torque_nm, p.continuous_torque_nm);
+}
+
+TEST(EpsControllerTest, ThePeakComesBackOnceTheWindingHasCooled) {
+  EpsControllerParams p;
+  EpsController c(p);
+  for (int i = 0; i < 15000; ++i) c.Step({10.0, 0.0, true}, kDt);
+  ASSERT_TRUE(c.thermally_limited());
+  int released_steps = 0;
+  while (c.thermally_limited() && released_steps < 100000) {
+    c.Step({0.0, 0.0, false}, kDt);
+    ++released_steps;
+  }
+  // From about 1 down to 0.9 with no current: tau ln(1 / 0.9) = 2.1 s at tau = 20 s.
+  EXPECT_NEAR(released_steps * kDt, p.thermal_time_constant_s * std::log(1.0 / 0.9), 0.3);
+  EXPECT_EQ(c.Step({10.0, 0.0, true}, kDt).motor_torque_nm, p.peak_torque_nm);
+}
+
+TEST(EpsControllerTest, ReleasesTheMotorWhenDisengagedOrOnANonFiniteInput) {
   EpsController c{EpsControllerParams{}};
   EXPECT_EQ(c.Step({10.0, 0.0, false}, kDt).motor_torque_nm, 0.0);
+  EXPECT_EQ(c.Step({NAN, 0.0, true}, kDt).motor_torque_nm, 0.0);
+  EXPECT_EQ(c.Step({10.0, INFINITY, true}, kDt).motor_torque_nm, 0.0);
+  EXPECT_EQ(c.Step({10.0, 0.0, true}, 0.0).motor_torque_nm, 0.0);
+}
+
+TEST(EpsControllerTest, RejectsAPeakBelowTheContinuousTorqueNamingTheKey) {
+  EpsControllerParams p;
+  p.peak_torque_nm = 0.3;
+  try {
+    EpsController c(p);
+    FAIL() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("eps.motor_peak_torque_nm"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

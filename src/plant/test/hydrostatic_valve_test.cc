@@ -1,6 +1,7 @@
 // The hydrostatic valve and EPS column, alone and inside the plant (SYSTEM.md 4.3).
 #include "plant/hydrostatic_valve.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -26,14 +27,85 @@ TEST(HydrostaticValveTest, NoFlowToTheCylinderInsideTheOverlap) {
 TEST(HydrostaticValveTest, MeteringRotorDisplaces120CcPerRevolution) {
   HydrostaticValve v{HydrostaticValveParams{}};
   const double q = 120e-6;  // one revolution's worth in one second
-  for (int i = 0; i < 10000; ++i) v.Step(0.0, q, kDt);
+  for (int i = 0; i < 10000; ++i) v.Step(0.0, q, 0.0, kDt);
   EXPECT_NEAR(v.rotor_angle_deg(), 360.0, 0.5);
 }
 
-TEST(HydrostaticValveTest, MotorTorqueIsLimitedToThePeak) {
-  HydrostaticValve v{HydrostaticValveParams{}};
-  v.Step(10.0, 0.0, kDt);
-  EXPECT_NEAR(v.motor_torque_nm(), HydrostaticValveParams{}.motor_peak_torque_nm, 1e-12);
+TEST(HydrostaticValveTest, MotorCurrentIsLimitedToThePeakTorqueOverKt) {
+  const HydrostaticValveParams p;
+  HydrostaticValve v{p};
+  double max_current = 0.0;
+  for (int i = 0; i < 100; ++i) {  // 10 ms: the column barely turns, the current settles
+    v.Step(10.0, 0.0, 0.0, kDt);
+    max_current = std::max(max_current, std::fabs(v.motor_current_a()));
+  }
+  EXPECT_LE(max_current, p.motor.PeakCurrentA() * 1.01);
+  EXPECT_NEAR(v.motor_torque_nm(), p.motor.peak_torque_nm, 0.02 * p.motor.peak_torque_nm);
+}
+
+TEST(EpsMotorTest, DerivedConstantsPutTheRatedPointOnTheTorqueSpeedLine) {
+  const EpsMotorParams p;
+  const double kt = p.TorqueConstantNmPerA();
+  EXPECT_NEAR(kt, 12.0 / RpmToRadS(5200.0), 1e-12);
+  const double omega_rated = p.rated_power_w / p.continuous_torque_nm;
+  EXPECT_NEAR(kt * (p.supply_voltage_v - kt * omega_rated) / p.ResistanceOhm(), p.continuous_torque_nm, 1e-9);
+}
+
+TEST(EpsMotorTest, CurrentFollowsAStepAsAFirstOrderLagOfTheLoopBandwidth) {
+  const EpsMotorParams p;
+  EpsMotor m{p};
+  const double dt = 2e-4;
+  const double tau = 1.0 / (2.0 * kPi * p.current_loop_bandwidth_hz);
+  const double i_ref = 0.4 / p.TorqueConstantNmPerA();
+  double peak = 0.0, at_tau = NAN;
+  for (int k = 1; k <= 200; ++k) {
+    m.Step(0.4, 0.0, dt);
+    peak = std::max(peak, m.current_a());
+    if (std::isnan(at_tau) && k * dt >= 3.0 * tau) at_tau = m.current_a();
+  }
+  EXPECT_GT(at_tau, 0.85 * i_ref);     // 95 % after three time constants, less the sampling lag
+  EXPECT_LT(peak, 1.01 * i_ref);       // no overshoot
+  EXPECT_NEAR(m.current_a(), i_ref, 1e-6 * i_ref);
+}
+
+TEST(EpsMotorTest, BackEmfGivesTheTorqueSpeedLineAtSpeed) {
+  const EpsMotorParams p;
+  EpsMotor m{p};
+  const double omega = 0.8 * RpmToRadS(p.no_load_speed_rpm);
+  for (int k = 0; k < 500; ++k) m.Step(10.0, omega, 2e-4);
+  const double kt = p.TorqueConstantNmPerA();
+  const double line = kt * (p.supply_voltage_v - kt * omega) / p.ResistanceOhm();
+  EXPECT_LT(line, p.peak_torque_nm);  // the line, not the current limit, binds here
+  EXPECT_NEAR(m.torque_nm(), line, 0.01 * line);
+}
+
+TEST(HydrostaticValveTest, TheColumnStartsOnlyAfterTheGearsCrossTheirBacklash) {
+  HydrostaticValveParams p;
+  p.backlash_deg = 2.0;
+  HydrostaticValve v{p};
+  double lead_at_start = NAN;
+  for (int i = 0; i < 2000 && std::isnan(lead_at_start); ++i) {
+    v.Step(0.3, 0.0, 0.0, kDt);
+    if (v.column_angle_deg() > 1e-6) lead_at_start = v.motor_encoder_deg() - v.column_angle_deg();
+  }
+  EXPECT_GE(lead_at_start, 0.5 * p.backlash_deg - 1e-3);
+}
+
+TEST(HydrostaticValveTest, UnderASteadyTorqueTheColumnLagsTheEncoderByHalfThePlayPlusTheTwist) {
+  HydrostaticValveParams p;
+  p.max_deflection_deg = 40.0;  // no cross-pin stop in the way: the springs alone hold the column
+  p.bypass_closed_deg = 30.0;
+  HydrostaticValve v{p};
+  const double t_motor = 0.4;
+  for (int i = 0; i < 30000; ++i) v.Step(t_motor, 0.0, 0.0, kDt);  // no flow: the rotor stays
+  EXPECT_NEAR(v.column_rate_deg_s(), 0.0, 1e-9);
+  const double t_link = p.gear_ratio * p.gear_efficiency * t_motor;
+  EXPECT_NEAR(v.link_torque_nm(), t_link, 0.01);
+  const double twist_deg = RadToDeg(t_link / p.link_stiffness_nm_per_rad);
+  EXPECT_NEAR(v.motor_encoder_deg() - v.column_angle_deg(), 0.5 * p.backlash_deg + twist_deg, 0.01);
+  // The springs and the friction hold it: k_s phi + T_pre within T_f of the link torque.
+  const double spring = p.spring_nm_per_deg * v.deflection_deg() + p.spring_preload_nm;
+  EXPECT_LE(std::fabs(spring - t_link), p.column_friction_nm + 1e-6);
 }
 
 // Turns the column slowly (20 deg/s) with the plant in manual mode at 10.5 L/min and the
