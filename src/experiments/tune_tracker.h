@@ -20,9 +20,9 @@
 namespace ehsteer::experiments {
 
 struct TrackerTuneOptions {
-  std::vector<double> omega_rad_per_m = {0.15, 0.2, 0.3, 0.4, 0.5};
+  std::vector<double> omega_rad_per_m = {0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0};
   std::vector<double> zeta = {0.7, 1.0, 1.4};
-  double offset_m = 0.5;
+  double offset_m = 2.0;
   double max_overshoot_frac = 0.1;
   void Validate() const;
 };

@@ -67,7 +67,7 @@ TEST(EpsNodeTest, ReleasesTheMotorWhenAutoSteerIsSwitchedOff) {
   Rig r;
   r.RunTo(400 * kNsPerMs, 4.0, true);
   ASSERT_TRUE(r.eps.engaged());
-  r.RunTo(700 * kNsPerMs, 4.0, false);
+  r.RunTo(800 * kNsPerMs, 4.0, false);  // off from 400 ms, acted on after the latency
   EXPECT_FALSE(r.eps.engaged());
   EXPECT_EQ(r.eps.motor_torque_nm(), 0.0);
 }
