@@ -78,8 +78,11 @@ double EpsMotor::Step(double torque_cmd_nm, double omega_motor_rad_s, double dt_
   // Anti-windup: integrate only while the voltage is free or the error unwinds it.
   if (u_v_ == u_free || e * u_free < 0.0) integral_v_ += ki_v_per_a_s_ * e * dt_s;
   // The winding, exact over the step for a held voltage and speed.
-  const double a = std::exp(-dt_s / tau_e_s_);
-  i_a_ = a * i_a_ + (1.0 - a) * (u_v_ - back_emf) / r_ohm_;
+  if (dt_s != decay_dt_s_) {  // the step is fixed in a run: one exp per run, not per step
+    decay_dt_s_ = dt_s;
+    decay_ = std::exp(-dt_s / tau_e_s_);
+  }
+  i_a_ = decay_ * i_a_ + (1.0 - decay_) * (u_v_ - back_emf) / r_ohm_;
   return kt_ * i_a_;
 }
 

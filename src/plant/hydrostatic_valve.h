@@ -69,6 +69,8 @@ class EpsMotor {
   double i_a_ = 0.0;
   double u_v_ = 0.0;
   double integral_v_ = 0.0;
+  double decay_dt_s_ = -1.0;  // exp(-dt / tau_e) cached for this step size
+  double decay_ = 0.0;
 };
 
 struct HydrostaticValveParams {
