@@ -70,6 +70,10 @@ EpsMotor::EpsMotor(const EpsMotorParams& params) : params_(params) {
 
 double EpsMotor::Step(double torque_cmd_nm, double omega_motor_rad_s, double dt_s) {
   const double i_ref = std::isfinite(torque_cmd_nm) ? Clamp(torque_cmd_nm / kt_, -i_peak_a_, i_peak_a_) : 0.0;
+  if (i_ref == 0.0 && i_a_ == 0.0 && integral_v_ == 0.0 && omega_motor_rad_s == 0.0) {
+    u_v_ = 0.0;  // released and at rest (every EHPV run): nothing to integrate
+    return 0.0;
+  }
   const double back_emf = kt_ * omega_motor_rad_s;
   const double e = i_ref - i_a_;
   const double u_free = kp_v_per_a_ * e + integral_v_ + back_emf;  // back-EMF feedforward
@@ -170,23 +174,22 @@ HydrostaticFlows HydrostaticValve::Flows(const Oil& oil, double supply_m3_s, dou
   return f;
 }
 
-namespace {
 // The new gear and column rates of one step for a link torque T_link = t0 + kk (w_g' - w_c')
 // (kk = 0, t0 = 0: gears not in contact), backward Euler in the rates.
-struct Rates {
+struct TwoMassRates {
   double w_g = 0.0;
   double w_c = 0.0;
   double t_link = 0.0;
 };
-struct TwoMass {
+struct TwoMassStep {
   double j_g, j_c, b_g, b_c, dt;
   double w_g, w_c;  // rates at the start of the step
   double f_g;       // drive torque on the gear side (N eta T_m)
   double t_spring;  // centring springs on the column
   double t_fric;    // Coulomb friction level on the column
 
-  Rates Solve(double kk, double t0, bool column_stuck, double dir) const {
-    Rates r;
+  TwoMassRates Solve(double kk, double t0, bool column_stuck, double dir) const {
+    TwoMassRates r;
     const double a11 = j_g + dt * (b_g + kk);
     const double r1 = j_g * w_g + dt * (f_g - t0);
     if (column_stuck) {
@@ -204,29 +207,30 @@ struct TwoMass {
   }
   // Karnopp stiction on the column: it sticks at zero rate while the net torque stays within
   // the friction level, and a rate that would reverse stops at zero instead.
-  Rates WithFriction(double kk, double t0) const {
-    const Rates stuck = Solve(kk, t0, true, 0.0);
+  TwoMassRates WithFriction(double kk, double t0) const {
+    const TwoMassRates stuck = Solve(kk, t0, true, 0.0);
     double dir = Sign(w_c);
     if (dir == 0.0) {
       const double net = stuck.t_link - t_spring;
       if (std::fabs(net) <= t_fric) return stuck;
       dir = Sign(net);
     }
-    const Rates slide = Solve(kk, t0, false, dir);
+    const TwoMassRates slide = Solve(kk, t0, false, dir);
     return slide.w_c * dir < 0.0 ? stuck : slide;
   }
 };
-}  // namespace
 
 void HydrostaticValve::Step(double motor_torque_cmd_nm, double metering_flow_m3_s, double supply_pressure_pa,
                             double dt_s) {
+  // Released and at rest with no metering flow (every step of an EHPV run): nothing moves.
+  if (at_rest_ && metering_flow_m3_s == 0.0 && motor_.Idle(motor_torque_cmd_nm)) return;
   const auto& p = params_;
   const double t_motor = motor_.Step(motor_torque_cmd_nm, p.gear_ratio * omega_g_rad_s_, dt_s);
 
   const double rotor_rate = metering_flow_m3_s / displacement_m3_rad_;
   theta_m_rad_ += rotor_rate * dt_s;
   const double phi_deg = deflection_deg();
-  TwoMass m;
+  TwoMassStep m;
   m.j_g = gear_inertia_;
   m.j_c = p.column_inertia_kg_m2;
   m.b_g = p.gear_damping_nm_s_rad;
@@ -241,14 +245,28 @@ void HydrostaticValve::Step(double motor_torque_cmd_nm, double metering_flow_m3_
 
   // Backlash: the gears touch when |delta| passes half the play, on the side of delta.
   const double delta = theta_g_rad_ - theta_c_rad_;
-  const Rates free = m.WithFriction(0.0, 0.0);
+  if (m.f_g == 0.0 && m.w_g == 0.0 && m.w_c == 0.0 && std::fabs(delta) <= half_backlash_rad_ &&
+      std::fabs(m.t_spring) <= m.t_fric) {
+    link_torque_nm_ = 0.0;  // all at rest with nothing to move it (the general solve gives the same)
+    // No supply pressure can free it while the springs stay within the zero-pressure friction.
+    at_rest_ = rotor_rate == 0.0 && std::fabs(m.t_spring) <= p.column_friction_nm;
+  } else {
+    at_rest_ = false;
+    StepMechanics(m, delta, dt_s);
+  }
+  ClampAtCrossPin(rotor_rate);
+}
+
+void HydrostaticValve::StepMechanics(const TwoMassStep& m, double delta, double dt_s) {
+  const auto& p = params_;
+  const TwoMassRates free = m.WithFriction(0.0, 0.0);
   const double delta_next = delta + dt_s * (free.w_g - free.w_c);
-  Rates r = free;
+  TwoMassRates r = free;
   if (std::fabs(delta) > half_backlash_rad_ || std::fabs(delta_next) > half_backlash_rad_) {
     const double side = std::fabs(delta_next) > half_backlash_rad_ ? Sign(delta_next) : Sign(delta);
     const double t0 = p.link_stiffness_nm_per_rad * (delta - side * half_backlash_rad_);
     const double kk = p.link_stiffness_nm_per_rad * dt_s + p.link_damping_nm_s_rad;
-    const Rates contact = m.WithFriction(kk, t0);
+    const TwoMassRates contact = m.WithFriction(kk, t0);
     if (contact.t_link * side > 0.0) r = contact;  // a link never pulls: else they part
   }
   omega_g_rad_s_ = r.w_g;
@@ -256,9 +274,11 @@ void HydrostaticValve::Step(double motor_torque_cmd_nm, double metering_flow_m3_
   link_torque_nm_ = r.t_link;
   theta_g_rad_ += r.w_g * dt_s;
   theta_c_rad_ += r.w_c * dt_s;
+}
 
+void HydrostaticValve::ClampAtCrossPin(double rotor_rate) {
   // Cross-pin stop: the column cannot lead the rotor by more than max_deflection.
-  const double max_rad = DegToRad(p.max_deflection_deg);
+  const double max_rad = DegToRad(params_.max_deflection_deg);
   const double lead = theta_c_rad_ - theta_m_rad_;
   if (std::fabs(lead) > max_rad) {
     theta_c_rad_ = theta_m_rad_ + std::copysign(max_rad, lead);

@@ -29,6 +29,8 @@
 // Coulomb friction explicit with Karnopp stiction; no allocation, no I/O.
 #pragma once
 
+#include <cmath>
+
 #include "plant/oil.h"
 
 namespace ehsteer::plant {
@@ -61,6 +63,10 @@ class EpsMotor {
   double current_a() const { return i_a_; }
   double voltage_v() const { return u_v_; }
   double torque_nm() const { return kt_ * i_a_; }
+  /// True when a step with this command would do nothing: no current, none asked for.
+  bool Idle(double torque_cmd_nm) const {
+    return (torque_cmd_nm == 0.0 || !std::isfinite(torque_cmd_nm)) && i_a_ == 0.0 && integral_v_ == 0.0;
+  }
   const EpsMotorParams& params() const { return params_; }
 
  private:
@@ -107,6 +113,8 @@ struct HydrostaticFlows {
   double metering_flow_m3_s = 0.0;  ///< signed: + towards chamber A
 };
 
+struct TwoMassStep;  // one step of the gear and column rates (hydrostatic_valve.cc)
+
 class HydrostaticValve {
  public:
   explicit HydrostaticValve(const HydrostaticValveParams& params);
@@ -134,6 +142,9 @@ class HydrostaticValve {
   double ColumnDegPerStrokeM(double cylinder_area_m2) const;
 
  private:
+  void StepMechanics(const TwoMassStep& m, double delta, double dt_s);
+  void ClampAtCrossPin(double rotor_rate);
+
   HydrostaticValveParams params_;
   EpsMotor motor_;
   double theta_c_rad_ = 0.0;
@@ -142,6 +153,7 @@ class HydrostaticValve {
   double omega_g_rad_s_ = 0.0;
   double theta_m_rad_ = 0.0;
   double link_torque_nm_ = 0.0;
+  bool at_rest_ = false;  // the last step found everything stuck with nothing to move it
   double displacement_m3_rad_;
   double gear_inertia_;
   double half_backlash_rad_;
