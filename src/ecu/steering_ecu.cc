@@ -50,6 +50,7 @@ void SteeringEcuConfig::Validate() const {
   }
   RequireInRange("ecu.plausibility_motion_deg", plausibility_motion_deg, 0.0, 90.0);
   RequireInRange("ecu.plausibility_fraction", plausibility_fraction, 0.0, 1.0);
+  RequireInRange("ecu.plausibility_delay_s", plausibility_delay_s, 0.0, 1.0);
 }
 
 void ClaimTable::OnFrame(const can::Frame& f) {
@@ -243,11 +244,11 @@ EcuFault SteeringEcu::CheckInputs(TimeNs now) const {
 EcuFault SteeringEcu::CheckPlausibility(double dt_s, int setpoint) {
   if (config_.plausibility_motion_deg <= 0.0) return EcuFault::kNone;
   const auto& k = config_.controller;
-  // The wheel answers a set-point only after the valve's dead time (controller.tau_dt_s):
+  // The wheel answers a set-point only after the valve's transport delay (plausibility_delay_s):
   // compare it with the set-point of that long ago, from a ring of past control steps.
   sp_history_[sp_head_] = setpoint;
   sp_head_ = (sp_head_ + 1) % sp_history_.size();
-  const int lag = std::clamp(static_cast<int>(std::lround(k.tau_dt_s / ToSeconds(config_.control_period_ns))), 0,
+  const int lag = std::clamp(static_cast<int>(std::lround(config_.plausibility_delay_s / ToSeconds(config_.control_period_ns))), 0,
                              static_cast<int>(sp_history_.size()) - 1);
   const int delayed = sp_history_[(sp_head_ + sp_history_.size() - 1 - static_cast<std::size_t>(lag)) % sp_history_.size()];
   // The rate the valve should give (the inverse valve transform read forwards), + = left.

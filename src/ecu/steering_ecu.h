@@ -83,6 +83,11 @@ struct SteeringEcuConfig {
   /// Share of it the wheel must have moved: the transform is the 19.3 L/min fit, at 12 L/min in
   /// the field the wheel moves a quarter of it (docs/faults.md); frozen moves 0, wrong sign < 0.
   double plausibility_fraction = 0.05;
+  /// The valve's transport delay (command to first wheel motion) the check allows for: the
+  /// thesis's EHPV step moved after about 0.2 s (SYSTEM.md 5). Its own value, not
+  /// controller.tau_dt_s: that is the loop's delay behind the target (with the loop's own lag),
+  /// a feedforward setting a safety check must not depend on.
+  double plausibility_delay_s = 0.2;
   double max_wheel_angle_deg = 45.0;  ///< beyond this a reading is a sensor fault
   bool extend_is_left = true;         ///< plumbing: the extend port steers left
   /// ISO 11783-5 NAME (project values: identity 0x19, function 0x82 = steering control is a

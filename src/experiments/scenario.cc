@@ -224,6 +224,9 @@ class Registry {
     Number("controller.max_setpoint", &k.max_setpoint, 1.0, 250.0);
     Bool("controller.dead_time", &k.dead_time);
     Number("controller.tau_dt_s", &k.tau_dt_s, 0.0, 2.0, [this] { s_.tau_dt_given = true; });
+    String("controller.tau_dt_method",
+           [this](const std::string& where, const std::string& v) { s_.tau_dt_method = ParseDeadTimeMethod(where, v); },
+           [this] { return ToString(s_.tau_dt_method); });
     Bool("controller.dead_band", &k.dead_band);
     Number("controller.transform_a", &k.transform_a, 0.01, 250.0);
     Number("controller.transform_b_per_deg_s", &k.transform_b_per_deg_s, 0.0, 10.0);
@@ -248,29 +251,42 @@ class Registry {
     Number("ecu.max_steer_angle_deg", &c.ecu.max_steer_angle_deg, 1.0, 80.0);
     Seconds("ecu.guidance_timeout_s", &c.ecu.guidance_timeout_ns, 0.01, 10.0);
     Seconds("ecu.vt_timeout_s", &c.ecu.vt_timeout_ns, 0.02, 10.0);
-    Number("ecu.plausibility_motion_deg", &c.ecu.plausibility_motion_deg, 0.01, 30.0);
+    Number("ecu.plausibility_motion_deg", &c.ecu.plausibility_motion_deg, 0.0, 90.0);
     Number("ecu.plausibility_fraction", &c.ecu.plausibility_fraction, 0.0, 1.0);
+    Number("ecu.plausibility_delay_s", &c.ecu.plausibility_delay_s, 0.0, 1.0);
     String("ecu.accept_names", [&c](const std::string& where, const std::string& v) { c.ecu.accept_names = ParseNames(where, v); },
            [&c] { return FormatNames(c.ecu.accept_names); });
     Seconds("pved.command_timeout_s", &c.pved.command_timeout_ns, 0.01, 10.0);
 
     auto& e = c.eps.controller;
     Number("eps.column_per_wheel_deg", &e.column_per_wheel_deg, 0.1, 100.0);
-    Number("eps.max_column_rate_deg_s", &e.max_column_rate_deg_s, 1.0, 10000.0);
-    Number("eps.max_column_accel_deg_s2", &e.max_column_accel_deg_s2, 1.0, 100000.0);
     Number("eps.kp_nm_per_deg", &e.kp_nm_per_deg, 0.0, 100.0);
     Number("eps.ki_nm_per_deg_s", &e.ki_nm_per_deg_s, 0.0, 1000.0);
     Number("eps.kd_nm_s_per_deg", &e.kd_nm_s_per_deg, 0.0, 10.0);
+    Number("eps.derivative_filter_s", &e.derivative_filter_s, 0.0, 1.0);
     Number("eps.integral_limit_nm", &e.integral_limit_nm, 0.0, 100.0);
-    Number("eps.torque_limit_nm", &e.torque_limit_nm, 0.001, 100.0);
+    Number("eps.thermal_time_constant_s", &e.thermal_time_constant_s, 0.1, 100000.0);
     Seconds("eps.control_period_s", &c.eps.control_period_ns, 0.0001, 0.1);
     Seconds("eps.latency_s", &c.eps.latency_ns, 0.0, 1.0);
     Seconds("eps.target_timeout_s", &c.eps.target_timeout_ns, 0.01, 10.0);
     auto& h = c.plant.hydrostatic;
-    Number("eps.motor_rotor_inertia_kg_m2", &h.motor_rotor_inertia_kg_m2, 1e-08, 1.0);
-    Number("eps.motor_peak_torque_nm", &h.motor_peak_torque_nm, 0.001, 100.0);
-    Number("eps.motor_no_load_speed_rpm", &h.motor_no_load_speed_rpm, 10.0, 100000.0);
+    auto& mo = h.motor;
+    // The module is configured for its motor and gears: these keys set the plant and the module.
+    Number("eps.motor_peak_torque_nm", &mo.peak_torque_nm, 0.001, 100.0, [&c] { c.eps.controller.peak_torque_nm = c.plant.hydrostatic.motor.peak_torque_nm; });
+    Number("eps.motor_continuous_torque_nm", &mo.continuous_torque_nm, 0.001, 100.0,
+           [&c] { c.eps.controller.continuous_torque_nm = c.plant.hydrostatic.motor.continuous_torque_nm; });
     Number("eps.gear_ratio", &h.gear_ratio, 0.1, 1000.0, [&c] { c.eps.controller.gear_ratio = c.plant.hydrostatic.gear_ratio; });
+    Number("eps.motor_supply_voltage_v", &mo.supply_voltage_v, 1.0, 1000.0);
+    Number("eps.motor_no_load_speed_rpm", &mo.no_load_speed_rpm, 10.0, 100000.0);
+    Number("eps.motor_rated_power_w", &mo.rated_power_w, 0.1, 100000.0);
+    Number("eps.motor_rotor_inertia_kg_m2", &mo.rotor_inertia_kg_m2, 1e-08, 1.0);
+    Number("eps.motor_electrical_time_constant_s", &mo.electrical_time_constant_s, 1e-06, 1.0);
+    Number("eps.motor_current_loop_bandwidth_hz", &mo.current_loop_bandwidth_hz, 1.0, 100000.0);
+    Number("eps.gear_efficiency", &h.gear_efficiency, 0.05, 1.0);
+    Number("eps.backlash_deg", &h.backlash_deg, 0.0, 45.0);
+    Number("eps.link_stiffness_nm_per_rad", &h.link_stiffness_nm_per_rad, 0.01, 1e7);
+    Number("eps.link_damping_nm_s_rad", &h.link_damping_nm_s_rad, 0.0, 1e4);
+    Number("eps.gear_damping_nm_s_rad", &h.gear_damping_nm_s_rad, 0.0, 1e4);
 
     Number("hydrostatic.overlap_deg", &h.overlap_deg, 0.0, 30.0);
     Number("hydrostatic.max_deflection_deg", &h.max_deflection_deg, 0.5, 45.0);
@@ -283,6 +299,7 @@ class Registry {
     Number("hydrostatic.spring_preload_nm", &h.spring_preload_nm, 0.0, 100.0);
     Number("hydrostatic.column_inertia_kg_m2", &h.column_inertia_kg_m2, 0.0001, 10.0);
     Number("hydrostatic.column_friction_nm", &h.column_friction_nm, 0.0, 100.0);
+    Number("hydrostatic.pressure_friction_nm_per_mpa", &h.pressure_friction_nm_per_mpa, 0.0, 100.0);
     Number("hydrostatic.column_damping_nm_s_rad", &h.column_damping_nm_s_rad, 0.0, 100.0);
 
     auto& v = c.plant.ehpv;

@@ -49,7 +49,7 @@ const SteeringPlantOutputs& SteeringPlant::Step(const SteeringPlantInputs& in, T
   }
   const double q_downstream = in.automatic_mode ? ef.q_bypass_m3_s : q_pump;
   const HydrostaticFlows hf = hydrostatic_.Flows(oil_, q_downstream, cs.p_a_pa, cs.p_b_pa, relief);
-  hydrostatic_.Step(in.eps_torque_nm, hf.metering_flow_m3_s, dt_s);
+  hydrostatic_.Step(in.eps_torque_nm, hf.metering_flow_m3_s, hf.supply_pressure_pa, dt_s);
   hydrostatic_supply_pa_ = hf.supply_pressure_pa;
 
   CylinderInputs ci;
@@ -82,6 +82,7 @@ const SteeringPlantOutputs& SteeringPlant::Step(const SteeringPlantInputs& in, T
   out_.column_deg = hydrostatic_.column_angle_deg();
   out_.deflection_deg = hydrostatic_.deflection_deg();
   out_.motor_torque_nm = hydrostatic_.motor_torque_nm();
+  out_.motor_current_a = hydrostatic_.motor_current_a();
   return out_;
 }
 
