@@ -79,7 +79,10 @@ struct SteeringEcuConfig {
   std::uint8_t target_source_address = kPathTrackerAddress;
   /// NAMEs (ISO 11783-5, 64-bit) allowed to command; empty: any claimed NAME.
   std::vector<std::uint64_t> accept_names;
-  double plausibility_motion_deg = 3.0;  ///< predicted motion per check; 0 = check off
+  /// Predicted motion per check; 0 = check off, the default: on the corrected twin (open-centre
+  /// PVP, no low-pass) the check false-trips in normal driving on the field paths (Test 1, Test 2
+  /// EHPV at 3-4 deg), so it is opt-in until it is made robust (docs/faults.md).
+  double plausibility_motion_deg = 0.0;
   /// Share of it the wheel must have moved: the transform is the 19.3 L/min fit, at 12 L/min in
   /// the field the wheel moves a quarter of it (docs/faults.md); frozen moves 0, wrong sign < 0.
   double plausibility_fraction = 0.05;

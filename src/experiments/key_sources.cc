@@ -73,8 +73,9 @@ const std::vector<KeySource>& KeySources() {
        "rule: the VT repeats its switch every 100 ms; 300 ms, the PVED-CC's own command timeout (DATASHEETS.md 3), "
        "so a lost VT blocks the valve as fast as a lost ECU (docs/can.md, VT switch)"},
       {"ecu.plausibility_motion_deg", C,
-       "rule: a check after every 3 deg of motion the valve command predicts: well above the sensor noise and the "
-       "dead band's slack, small enough that a frozen sensor blocks within 300 ms at the commanded rates (docs/faults.md)"},
+       "rule: off (0) by default - at 3-4 deg it false-trips on the EHPV field paths of the current twin; 3 deg "
+       "when switched on: above the sensor noise, small enough that a frozen sensor blocks within 300 ms on the HIL "
+       "sine (docs/faults.md)"},
       {"ecu.plausibility_fraction", C,
        "rule: the wheel must have moved 5 % of the predicted motion the right way: a slow valve (cold oil, low flow) "
        "passes, a frozen or wrong-sign sensor does not (docs/faults.md)"},

@@ -179,7 +179,12 @@ TEST(FieldSimulationTest, AHeavierLoadSlowsTheColumnMotorMoreThanTheValve) {
   EXPECT_GT(eps, 2.0 * ehpv);
 }
 
-TEST(FieldSimulationTest, OnTest1TheValveTracksTheCurvesCloserThanTheColumnMotor) {
+// Predictions of the thesis's conclusion (SYSTEM.md 4.3, 9): the EPS is "suitable for a
+// relatively lower speed" - at 2 km/h on Test 1 both systems hold the curves within 10 cm - and
+// its delay, which per metre grows with speed, costs it on the Test 2 line at 5.5 km/h, where the
+// valve tracks closer. (Until the EPS was torque-limited this test asserted the valve was closer
+// on the Test 1 curves too; with the torque-limited EPS the two are within a few per cent there.)
+TEST(FieldSimulationTest, TheColumnMotorHoldsTheCurvesAtTwoKmhButTheValveTracksCloserAtFivePointFive) {
   const auto c_eps = Field(SteeringSystem::kEps, PathKind::kTest1, 2.0);
   const auto c_ehpv = Field(SteeringSystem::kEhpv, PathKind::kTest1, 2.0);
   const auto r_eps = RunSimulation(c_eps);
@@ -190,8 +195,14 @@ TEST(FieldSimulationTest, OnTest1TheValveTracksTheCurvesCloserThanTheColumnMotor
   const auto ehpv = Tracking(c_ehpv, r_ehpv);
   ASSERT_TRUE(eps.rms_curve_m && ehpv.rms_curve_m);
   EXPECT_GT(eps.curve_samples, 5000u);  // two 15.7 m turns at 0.556 m/s, logged at 100 Hz
-  EXPECT_LT(*ehpv.rms_curve_m, *eps.rms_curve_m);
-  EXPECT_LT(*ehpv.rms_curve_m, 0.5);
+  EXPECT_LT(*ehpv.rms_curve_m, 0.1);
+  EXPECT_LT(*eps.rms_curve_m, 0.1);
+
+  const auto l_eps = Field(SteeringSystem::kEps, PathKind::kTest2, 5.5);
+  const auto l_ehpv = Field(SteeringSystem::kEhpv, PathKind::kTest2, 5.5);
+  const auto t_eps = Tracking(l_eps, RunSimulation(l_eps));
+  const auto t_ehpv = Tracking(l_ehpv, RunSimulation(l_ehpv));
+  EXPECT_LT(t_ehpv.rms_straight_m, t_eps.rms_straight_m);
 }
 
 TEST(FieldSimulationTest, TheSteerReadyInterfaceTracksThePathToo) {
