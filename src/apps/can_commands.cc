@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <iterator>
 #include <map>
 #include <thread>
 #include <utility>
@@ -16,6 +15,7 @@
 #include "can/can_port.h"
 #include "can/decode.h"
 #include "can/j1939.h"
+#include "can/pcap_reader.h"
 #include "can/transport.h"
 #include "can/virtual_bus.h"
 #include "common/error.h"
@@ -24,105 +24,15 @@ namespace ehsteer::apps {
 namespace {
 
 // ---------------------------------------------------------------------------------------------
-// pcap reading (the writer is can/pcap_writer.h). Both byte orders, microsecond and nanosecond
-// magics; link type 227 only.
-constexpr std::uint32_t kPcapMagicUs = 0xA1B2C3D4;
-constexpr std::uint32_t kPcapMagicNs = 0xA1B23C4D;
-constexpr std::uint32_t kPcapngMagic = 0x0A0D0D0A;
-constexpr std::size_t kPcapRecordHeaderBytes = 16;
-constexpr std::size_t kSocketCanHeaderBytes = 8;  ///< can_id, len, 3 bytes padding/flags
-constexpr std::uint32_t kSocketCanRtrFlag = 0x40000000;
-constexpr std::uint32_t kSocketCanErrFlag = 0x20000000;
-constexpr std::uint32_t kSocketCanEffFlag = 0x80000000;
-
-std::uint32_t Le32(const std::uint8_t* p) {
-  return std::uint32_t{p[0]} | std::uint32_t{p[1]} << 8 | std::uint32_t{p[2]} << 16 |
-         std::uint32_t{p[3]} << 24;
-}
-std::uint32_t Be32(const std::uint8_t* p) {
-  return std::uint32_t{p[3]} | std::uint32_t{p[2]} << 8 | std::uint32_t{p[1]} << 16 |
-         std::uint32_t{p[0]} << 24;
-}
-std::uint32_t Swap32(std::uint32_t v) {
-  return (v >> 24) | ((v >> 8) & 0xFF00) | ((v << 8) & 0xFF0000) | (v << 24);
-}
-
-std::vector<std::uint8_t> ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) ThrowConfigError("capture file", path, "cannot be opened");
-  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in),
-                                   std::istreambuf_iterator<char>());
-}
-
+// The first four bytes of a file, little-endian (0 when shorter): tell a pcap from a candump log.
 std::uint32_t MagicOf(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) ThrowConfigError("capture file", path, "cannot be opened");
   std::uint8_t b[4] = {0, 0, 0, 0};
   in.read(reinterpret_cast<char*>(b), 4);
-  return in.gcount() == 4 ? Le32(b) : 0;
-}
-
-bool IsPcapMagic(std::uint32_t magic) {
-  return magic == kPcapMagicUs || magic == kPcapMagicNs || magic == Swap32(kPcapMagicUs) ||
-         magic == Swap32(kPcapMagicNs);
-}
-
-[[noreturn]] void PcapError(const std::string& path, std::size_t record, const std::string& why) {
-  if (record == 0) throw ConfigError(fmt::format("{}: {}", path, why));
-  throw ConfigError(fmt::format("{}: record {}: {}", path, record, why));
-}
-
-std::vector<can::CandumpRecord> ReadPcap(const std::string& path) {
-  const std::vector<std::uint8_t> bytes = ReadBytes(path);
-  if (bytes.size() < can::kPcapGlobalHeaderBytes) PcapError(path, 0, "truncated pcap header");
-  const std::uint32_t magic = Le32(bytes.data());
-  const bool swapped = magic == Swap32(kPcapMagicUs) || magic == Swap32(kPcapMagicNs);
-  const auto u32 = [swapped](const std::uint8_t* p) { return swapped ? Be32(p) : Le32(p); };
-  const bool nanoseconds = u32(bytes.data()) == kPcapMagicNs;
-  const std::uint32_t link_type = u32(bytes.data() + 20) & 0x0FFFFFFF;  // top bits: FCS info
-  if (link_type != can::kLinkTypeCanSocketCan) {
-    PcapError(path, 0,
-              fmt::format("link type {} is not LINKTYPE_CAN_SOCKETCAN ({})", link_type,
-                          can::kLinkTypeCanSocketCan));
-  }
-  std::vector<can::CandumpRecord> records;
-  std::size_t pos = can::kPcapGlobalHeaderBytes;
-  std::size_t n = 0;
-  while (pos < bytes.size()) {
-    ++n;
-    if (bytes.size() - pos < kPcapRecordHeaderBytes) PcapError(path, n, "truncated record header");
-    const std::uint8_t* h = bytes.data() + pos;
-    const std::uint32_t sec = u32(h);
-    const std::uint32_t frac = u32(h + 4);
-    const std::uint32_t incl = u32(h + 8);
-    pos += kPcapRecordHeaderBytes;
-    if (bytes.size() - pos < incl) PcapError(path, n, "truncated frame");
-    if (incl < kSocketCanHeaderBytes) PcapError(path, n, "frame shorter than a SocketCAN header");
-    const std::uint8_t* p = bytes.data() + pos;
-    pos += incl;
-    const std::uint32_t can_id = Be32(p);
-    const std::uint8_t len = p[4];
-    if (can_id & kSocketCanErrFlag) PcapError(path, n, "error frames are not supported");
-    if (can_id & kSocketCanRtrFlag) PcapError(path, n, "remote frames are not supported");
-    if (len > 8) PcapError(path, n, fmt::format("length {} (CAN FD is not supported)", len));
-    if (incl < kSocketCanHeaderBytes + len) PcapError(path, n, "frame shorter than its length");
-    if (frac >= (nanoseconds ? 1'000'000'000u : 1'000'000u)) {
-      PcapError(path, n, "timestamp fraction out of range");
-    }
-    can::CandumpRecord r;
-    r.timestamp = static_cast<TimeNs>(sec) * kNsPerS +
-                  static_cast<TimeNs>(frac) * (nanoseconds ? 1 : kNsPerUs);
-    r.interface = "pcap";
-    r.frame.extended = (can_id & kSocketCanEffFlag) != 0;
-    r.frame.id = can_id & (r.frame.extended ? can::kExtendedIdMask : can::kStandardIdMask);
-    if (!r.frame.extended && (can_id & 0x1FFFFFFF) > can::kStandardIdMask) {
-      PcapError(path, n, "11-bit identifier above 0x7FF");
-    }
-    r.frame.dlc = len;
-    for (std::uint8_t i = 0; i < len; ++i) r.frame.data[i] = p[kSocketCanHeaderBytes + i];
-    records.push_back(std::move(r));
-  }
-  return records;
+  if (in.gcount() != 4) return 0;
+  return std::uint32_t{b[0]} | std::uint32_t{b[1]} << 8 | std::uint32_t{b[2]} << 16 |
+         std::uint32_t{b[3]} << 24;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -325,8 +235,8 @@ std::vector<std::string> RunRecorder::Paths() const {
 
 std::vector<can::CandumpRecord> ReadCaptureFile(const std::string& path) {
   const std::uint32_t magic = MagicOf(path);
-  if (IsPcapMagic(magic)) return ReadPcap(path);
-  if (magic == kPcapngMagic) {
+  if (can::IsPcapMagic(magic)) return can::ReadPcapFile(path);
+  if (magic == can::kPcapngMagic) {
     throw ConfigError(fmt::format(
         "{}: pcapng is not supported; convert it with `editcap -F pcap {} out.pcap`", path, path));
   }

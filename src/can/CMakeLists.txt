@@ -3,6 +3,7 @@ add_library(ehsteer_can STATIC
   candump_log.cc
   j1939.cc
   messages.cc
+  pcap_reader.cc
   pcap_writer.cc
   virtual_bus.cc)
 target_link_libraries(ehsteer_can PUBLIC ehsteer_common)
@@ -13,6 +14,7 @@ ehsteer_add_tests(can_tests
     test/candump_log_test.cc
     test/j1939_test.cc
     test/messages_test.cc
+    test/pcap_reader_test.cc
     test/pcap_writer_test.cc
     test/virtual_bus_test.cc
   LIBS ehsteer_can ehsteer_counting_allocator)
