@@ -10,10 +10,16 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(EHSTEER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The libFuzzer harnesses of fuzz/ (clang only, e.g. -DCMAKE_CXX_COMPILER=clang++): this
+# configuration builds only them and the libraries they need, not the apps, tests or benchmarks.
+option(EHSTEER_FUZZ "Build the libFuzzer harnesses of fuzz/ instead of the apps and tests" OFF)
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(EHSTEER_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(EHSTEER_FUZZ)
+  include(cmake/fuzz.cmake)
 endif()
 
 find_package(fmt REQUIRED)
@@ -34,9 +40,21 @@ function(ehsteer_add_tests target)
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest_main)
   target_compile_definitions(${target} PRIVATE EHSTEER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(EHSTEER_FUZZ)
+    return()  # defined (modules add sources to it) but never built or run: EXCLUDE_FROM_ALL
+  endif()
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "EHSTEER_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
+
+if(EHSTEER_FUZZ)
+  # Libraries only as far as a harness links them (EXCLUDE_FROM_ALL), then the harnesses.
+  foreach(dir common can plant control ecu sim vehicle guidance experiments)
+    add_subdirectory(src/${dir} EXCLUDE_FROM_ALL)
+  endforeach()
+  add_subdirectory(fuzz)
+  return()
+endif()
 
 add_subdirectory(src/common)
 add_subdirectory(src/can)

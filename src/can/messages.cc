@@ -422,6 +422,10 @@ DecodeResult<AuxValveCommand> DecodeAuxValveCommand(const Frame& frame) {
   if (frame.data[0] > kPortFlowRawMax) {
     return Reject<AuxValveCommand>("port flow command above 250 (100 %)");
   }
+  const std::uint16_t extended_raw = GetU16(frame, 3);
+  if (extended_raw > kExtendedPortFlowRawMax && extended_raw <= kJ1939U16Max) {
+    return Reject<AuxValveCommand>("extended port flow above 64000 (100 %)");
+  }
   AuxValveCommand msg;
   msg.valve_number = static_cast<std::uint8_t>(PgnOf(frame.id) - kAuxValveCommandPgnBase);
   msg.port_flow_pct = FromRaw(frame.data[0], kPortFlowResolutionPct, 0.0);
@@ -429,7 +433,7 @@ DecodeResult<AuxValveCommand> DecodeAuxValveCommand(const Frame& frame) {
   msg.state = static_cast<ValveState>(frame.data[2] & 0x0F);
   msg.fail_safe_mode = static_cast<FailSafeMode>((frame.data[2] >> 6) & 0x03);
   msg.extended_port_flow_pct =
-      OptionalFromRaw(GetU16(frame, 3), kJ1939U16Max, kExtendedPortFlowResolutionPct, 0.0);
+      OptionalFromRaw(extended_raw, kJ1939U16Max, kExtendedPortFlowResolutionPct, 0.0);
   return Accept(msg);
 }
 

@@ -298,7 +298,8 @@ struct AuxValveCommand {
 };
 Frame Encode(const AuxValveCommand& msg, std::uint8_t source,
              std::uint8_t priority = kAuxValveCommandPriority);
-/// Also rejects a port flow byte above 250: the valve must not guess a flow.
+/// Also rejects a port flow byte above 250 and an extended port flow from 64001 to 0xFAFF
+/// (above 100 %; 0xFB00 and above decode as "not used"): the valve must not guess a flow.
 DecodeResult<AuxValveCommand> DecodeAuxValveCommand(const Frame& frame);
 
 /// Signed set-point of the PVED-CC style interface: -250..250 counts of 0.4 %.

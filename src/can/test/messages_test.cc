@@ -455,6 +455,22 @@ TEST(AuxValveCommand, RejectsFlowAboveHundredPercentAndForeignPgn) {
   EXPECT_TRUE(DecodeAuxValveCommand(MakeFrame(0x0CFE3F19, true, {0, 0xFC, 0x31, 0xFF, 0xFF})).ok);
 }
 
+// Fuzz finding (fuzz/frame_round_trip): 0xFAFF decoded as 100.4 % but encoded back as 0xFA00.
+TEST(AuxValveCommand, RejectsExtendedFlowAboveHundredPercentAsItDoesTheStandardFlow) {
+  const auto above = DecodeAuxValveCommand(MakeFrame(0x0CFE3019, true, {0, 0xFC, 0x31, 0xFF, 0xFA}));
+  EXPECT_FALSE(above.ok);
+  EXPECT_STREQ(above.reason, "extended port flow above 64000 (100 %)");
+  const Frame full = MakeFrame(0x0CFE3019, true, {0, 0xFC, 0x31, 0x00, 0xFA});  // 64000
+  const auto d = DecodeAuxValveCommand(full);
+  ASSERT_TRUE(d.ok) << d.reason;
+  EXPECT_DOUBLE_EQ(*d.value.extended_port_flow_pct, 100.0);
+  EXPECT_EQ(DecodeAuxValveCommand(Encode(d.value, kEcuSa)).value, d.value);
+  // 0xFB00 and above are the J1939 special codes: not used, not an error.
+  const auto special = DecodeAuxValveCommand(MakeFrame(0x0CFE3019, true, {0, 0xFC, 0x31, 0x00, 0xFB}));
+  ASSERT_TRUE(special.ok) << special.reason;
+  EXPECT_FALSE(special.value.extended_port_flow_pct.has_value());
+}
+
 TEST(AuxValveCommand, ValveNumberAbove15IsABug) {
   AuxValveCommand m;
   m.valve_number = 16;
