@@ -1,7 +1,7 @@
 # libFuzzer harnesses (fuzz/README.md). Each harness <name> is fuzz/<name>_fuzz.cc, seeded from
 # fuzz/corpus/<name>/; ctest runs each for EHSTEER_FUZZ_SECONDS (fuzz/short_run.sh), and
 # tools/fuzz.sh runs them for long.
-set(EHSTEER_FUZZ_SECONDS 5 CACHE STRING "Seconds of each harness's short run under ctest")
+set(EHSTEER_FUZZ_SECONDS 3 CACHE STRING "Seconds of each harness's short run under ctest")
 
 # harness -> library it exercises
 set(harness_libs

@@ -3,6 +3,9 @@
 // Properties: no crash, hang or undefined behaviour; bad input is a ConfigError naming the
 // file and nothing else escapes; an accepted path has at least 2 points and a finite positive
 // length, and its start, middle and end are finite.
+// Known and left to the input-size work (issue 10 section 3): 100 000 nested arrays overflow the
+// stack in nlohmann::json's dump() while the error message is formatted. libFuzzer's default
+// -max_len of 4096 bytes cannot nest that deep (2 000 closed levels pass).
 #include <cmath>
 #include <string>
 

@@ -10,6 +10,7 @@
 # Prints one line per harness: executions, executions per second, corpus size, findings; exits 1
 # when any harness found something.
 set -euo pipefail
+shopt -s nullglob
 cd "$(dirname "$0")/.."
 root="$(pwd)"
 seconds=60 jobs=1 merge=0 build=build-fuzz
@@ -60,7 +61,8 @@ for h in "${harnesses[@]}"; do
      -artifact_prefix="$root/$run/" corpus "$root/fuzz/corpus/$h") >"$log" 2>&1
   rc=$?
   set -e
-  execs=$(cat "$log" "$run"/fuzz-*.log 2>/dev/null | awk '/stat::number_of_executed_units/ {n += $2} END {print n + 0}')
+  logs=("$log" "$run"/fuzz-*.log)  # nullglob: fuzz-*.log only with --jobs > 1
+  execs=$(awk '/stat::number_of_executed_units/ {n += $2} END {print n + 0}' "${logs[@]}")
   findings=$(($(artifacts) - before))
   if ((rc != 0 && findings == 0)); then findings="rc=$rc (see $log)"; fi
   [ "$findings" = 0 ] || status=1
