@@ -16,14 +16,15 @@ namespace {
 // A steering ECU between two virtual channels, with a test node on each to talk to it.
 class SteeringEcuFixture : public ::testing::Test {
  protected:
-  SteeringEcuFixture()
+  SteeringEcuFixture() : SteeringEcuFixture(SteeringEcuConfig{}) {}
+  explicit SteeringEcuFixture(const SteeringEcuConfig& config)
       : bus1_(Params(kChannel1BitRate, 1)),
         bus2_(Params(kChannel2BitRate, 2)),
         ecu1_(bus1_),
         ecu2_(bus2_),
         tester1_(bus1_),
         tester2_(bus2_),
-        ecu_(SteeringEcuConfig{}, ecu1_, ecu2_) {
+        ecu_(config, ecu1_, ecu2_) {
     // The target source holds its address, as every sender must (ISO 11783-5).
     tester1_.Send(can::Encode(can::AddressClaimed{PathTrackerConfig{}.name}, kPathTrackerAddress), now_);
   }
@@ -446,6 +447,15 @@ TEST_F(SteeringEcuFixture, SendsBlockAtOnceWhenItLosesItsChannel2Address) {
 // A wheel-angle sensor that answers the valve: `follow(measured, setpoint, dt)`.
 class PlausibilityFixture : public SteeringEcuFixture {
  protected:
+  // The check is off by default (docs/faults.md): these tests switch it on, at 3 deg with the
+  // controller's default tau_DT as the valve delay, as it was set up.
+  static SteeringEcuConfig WithPlausibility() {
+    SteeringEcuConfig c;
+    c.plausibility_motion_deg = 3.0;
+    c.plausibility_delay_s = c.controller.tau_dt_s;
+    return c;
+  }
+  PlausibilityFixture() : SteeringEcuFixture(WithPlausibility()) {}
   void Drive(int ms, double target, double gain) {
     for (int i = 0; i < ms; ++i, now_ += kNsPerMs) {
       if (i % 10 == 0) {
