@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string_view>
 
@@ -57,10 +58,16 @@ struct MessageSchedule {
 };
 
 namespace detail {
+// By index, not by pointer comparison: a sanitizer build does not fold pointer comparisons into
+// constants.
+constexpr std::size_t SpecIndex(std::uint32_t id_or_pgn, bool extended) {
+  for (std::size_t i = 0; i < can::kMessageSpecs.size(); ++i) {
+    if (can::kMessageSpecs[i].id_or_pgn == id_or_pgn && can::kMessageSpecs[i].extended == extended) return i;
+  }
+  throw "network schedule row without a database row";  // compile-time only
+}
 constexpr const can::MessageSpec* Spec(std::uint32_t id_or_pgn, bool extended) {
-  const can::MessageSpec* spec = can::FindMessageSpec(id_or_pgn, extended);
-  if (spec == nullptr) throw "network schedule row without a database row";  // compile-time only
-  return spec;
+  return &can::kMessageSpecs[SpecIndex(id_or_pgn, extended)];
 }
 // The control loop runs at 100 Hz, so the messages that close it run every 10 ms.
 inline constexpr std::string_view kControlLoopPeriod =
