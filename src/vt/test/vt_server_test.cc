@@ -183,6 +183,8 @@ TEST(VtServerTest, StartWithTokenAndSameOriginSwitchesAutoSteerOnAndStopOff) {
   auto on = c.Post("/api/autosteer", rig.Good(), R"({"on": true})", kJson);
   ASSERT_TRUE(on);
   EXPECT_EQ(on->status, 200) << on->body;
+  // The node applies the switch on its next tick: wait for it (a slow sanitizer build, a busy machine).
+  for (int i = 0; i < 50 && !rig.SwitchOn(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_TRUE(rig.SwitchOn());
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   EXPECT_GE(rig.OnFramesSent(), 1);  // 0x0CAD1938 00 00 01 went out on the bus
