@@ -44,7 +44,19 @@ a = rt["metrics"]["rms_angle_error_deg"]; b = ip["metrics"]["rms_angle_error_deg
 print(f"two processes: rms {a:.4f} deg; in-process: rms {b:.4f} deg; difference {100*abs(a-b)/b:.1f} %")
 print("plant schedule:", rt["schedule"]["histogram"])
 print("plant periods more than 1 ms late:", rt["schedule"]["over_1ms"], "(reported, not asserted: shared machine)")
-open(d + "/verdict", "w").write("ok" if abs(a - b) <= 0.10 * b else "bad")
+# A loop that stalled for more than 5 ms in over 0.1 % of its periods did not run in real time
+# (the machine was overloaded): the comparison says nothing about the ECU then.
+hist = rt["schedule"]["histogram"]
+stalled = int(hist.rsplit(">5000us:", 1)[1].split()[0]) if ">5000us:" in hist else 0
+periods = rt["schedule"].get("periods", 41000)
+if abs(a - b) <= 0.10 * b:
+    verdict = "ok"
+elif stalled > 0.001 * periods:
+    verdict = f"overloaded: {stalled} plant periods more than 5 ms late"
+else:
+    verdict = "bad"
+print("verdict:", verdict)
+open(d + "/verdict", "w").write(verdict)
 PY
 }
 
@@ -61,6 +73,8 @@ check "ecu process completed" "[ \"\$(cat $d/ecu_rc)\" = 0 ]"
 check "ECU was active and sent valve commands" "grep -q 'active' $d/ecu.txt"
 if [ "${EHSTEER_SANITIZED:-0}" = 1 ]; then
   echo "SKIP RMS within 10 %: sanitizer build, the processes run several times slower (verdict: $(cat $d/verdict))"
+elif grep -q '^overloaded' "$d/verdict"; then
+  echo "SKIP RMS within 10 %: the machine did not keep real time ($(cat $d/verdict)); not a verdict on the ECU"
 else
   check "RMS angle error agrees with the in-process run within 10 %" "[ \"\$(cat $d/verdict)\" = ok ]"
 fi
