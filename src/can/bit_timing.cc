@@ -72,12 +72,10 @@ int StuffBitCount(const std::uint8_t* bits, int count) {
 
 namespace {
 
-// Word-parallel form of the same computation for the bus model's hot path (every frame on a
-// virtual bus): the stuffing region as one 128-bit word, MSB first; CRC-15 and the stuff-bit
-// count a byte at a time from tables. The bit-per-byte
-// functions above stay the reference it is tested against (test/bit_timing_test.cc).
-__extension__ typedef unsigned __int128 Bits128;
-
+// Byte-wise form of the same computation for the bus model's hot path (every frame on a
+// virtual bus): the stuffing region packed into bytes, MSB first; CRC-15 and the stuff-bit count
+// a byte at a time from tables, the last 0-7 bits one at a time. The bit-per-byte functions
+// above stay the reference it is tested against (test/bit_timing_test.cc).
 constexpr std::array<std::uint16_t, 256> MakeCrc15Table() {
   std::array<std::uint16_t, 256> table{};
   for (unsigned top = 0; top < 256; ++top) {
@@ -93,25 +91,34 @@ constexpr std::array<std::uint16_t, 256> MakeCrc15Table() {
 }
 constexpr std::array<std::uint16_t, 256> kCrc15Table = MakeCrc15Table();
 
-struct PackedBits {
-  Bits128 word = 0;  // bit i of the sequence at position 127 - i
-  int count = 0;
+// The stuffing region as it is built: whole bytes, then the 0-7 bits not yet a byte
+// (right-aligned in `tail`).
+struct PackedBytes {
+  std::array<std::uint8_t, (kMaxStuffRegionBits + 7) / 8> bytes{};
+  int full = 0;
+  std::uint64_t tail = 0;
+  int tail_bits = 0;
+  // `width` <= 56: the tail holds fewer than 8 bits before, so at most 63 after.
   void Append(std::uint64_t value, int width) {
-    word |= static_cast<Bits128>(value & ((std::uint64_t{1} << width) - 1)) << (128 - count - width);
-    count += width;
+    tail = tail << width | (value & ((std::uint64_t{1} << width) - 1));
+    tail_bits += width;
+    while (tail_bits >= 8) {
+      tail_bits -= 8;
+      bytes[static_cast<std::size_t>(full++)] = static_cast<std::uint8_t>(tail >> tail_bits);
+    }
   }
+  int count() const { return 8 * full + tail_bits; }
+  unsigned TailBit(int i) const { return static_cast<unsigned>(tail >> (tail_bits - 1 - i)) & 1u; }
 };
 
-std::uint16_t PackedCrc15(const PackedBits& b) {
+std::uint16_t PackedCrc15(const PackedBytes& b) {
   std::uint16_t crc = 0;
-  const int bytes = b.count / 8;
-  for (int k = 0; k < bytes; ++k) {
-    const auto byte = static_cast<unsigned>(b.word >> (120 - 8 * k)) & 0xFFu;
+  for (int k = 0; k < b.full; ++k) {
+    const unsigned byte = b.bytes[static_cast<std::size_t>(k)];
     crc = static_cast<std::uint16_t>(((crc << 8) & 0x7FFF) ^ kCrc15Table[((crc >> 7) ^ byte) & 0xFFu]);
   }
-  for (int i = bytes * 8; i < b.count; ++i) {
-    const bool bit = static_cast<unsigned>(b.word >> (127 - i)) & 1u;
-    const bool feedback = bit != ((crc >> 14) & 1u);
+  for (int i = 0; i < b.tail_bits; ++i) {
+    const bool feedback = (b.TailBit(i) != 0) != ((crc >> 14) & 1u);
     crc = static_cast<std::uint16_t>((crc << 1) & 0x7FFF);
     if (feedback) crc ^= kCrc15Polynomial;
   }
@@ -163,40 +170,36 @@ constexpr std::array<std::array<StuffEntry, 256>, kStuffStates> MakeStuffTable()
 }
 constexpr auto kStuffTable = MakeStuffTable();
 
-int PackedStuffBitCount(const PackedBits& b) {
+int PackedStuffBitCount(const PackedBytes& b) {
   int stuffed = 0;
   int state = 0;
-  const int bytes = b.count / 8;
-  for (int k = 0; k < bytes; ++k) {
-    const auto byte = static_cast<unsigned>(b.word >> (120 - 8 * k)) & 0xFFu;
-    const StuffEntry e = kStuffTable[static_cast<std::size_t>(state)][byte];
+  for (int k = 0; k < b.full; ++k) {
+    const StuffEntry e = kStuffTable[static_cast<std::size_t>(state)][b.bytes[static_cast<std::size_t>(k)]];
     stuffed += e.stuffed;
     state = e.next_state;
   }
   StuffState s = StateOf(state);
-  for (int i = bytes * 8; i < b.count; ++i) stuffed += StuffStep(s, static_cast<unsigned>(b.word >> (127 - i)) & 1u);
+  for (int i = 0; i < b.tail_bits; ++i) stuffed += StuffStep(s, b.TailBit(i));
   return stuffed;
 }
 
 }  // namespace
 
 int FrameBitLength(const Frame& frame) {
-  PackedBits b;
-  b.Append(0, 1);  // SOF
+  PackedBytes b;
+  // SOF..DLC as one field: SOF 0 | ID | (SRR, IDE) 11 | ID low | RTR, r1, r0 000 | DLC.
+  const std::uint64_t dlc = frame.dlc & 0xFu;
   if (frame.extended) {
-    b.Append((frame.id >> 18) & 0x7FF, 11);
-    b.Append(0b11, 2);  // SRR, IDE
-    b.Append(frame.id & 0x3FFFF, 18);
-    b.Append(0, 3);  // RTR (data frame), r1, r0
+    const std::uint64_t base = (frame.id >> 18) & 0x7FFu;
+    const std::uint64_t low = frame.id & 0x3FFFFu;
+    b.Append((((base << 2 | 0b11u) << 18 | low) << 3) << 4 | dlc, 1 + 11 + 2 + 18 + 3 + 4);
   } else {
-    b.Append(frame.id & 0x7FF, 11);
-    b.Append(0, 3);  // RTR, IDE, r0
+    b.Append((static_cast<std::uint64_t>(frame.id & 0x7FFu) << 3) << 4 | dlc, 1 + 11 + 3 + 4);
   }
-  b.Append(frame.dlc & 0xF, 4);
   const int bytes = std::min<int>(frame.dlc, 8);
   for (int i = 0; i < bytes; ++i) b.Append(frame.data[static_cast<std::size_t>(i)], 8);
   b.Append(PackedCrc15(b), 15);
-  return b.count + PackedStuffBitCount(b) + kCrcDelimiterAckEofBits + kIntermissionBits;
+  return b.count() + PackedStuffBitCount(b) + kCrcDelimiterAckEofBits + kIntermissionBits;
 }
 
 int ReferenceFrameBitLength(const Frame& frame) {

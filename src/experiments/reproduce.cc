@@ -1,11 +1,14 @@
 #include "experiments/reproduce.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <mutex>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -167,6 +170,56 @@ std::string DeadTimesForReport(const std::vector<Scenario>& scenarios) {
   return notes;
 }
 
+// One scenario's outcome: its output (the time series dropped: the table and report need the
+// metrics and plot names only), or the error that stopped it.
+struct ScenarioRun {
+  RunOutput output;
+  std::string error;
+};
+
+// Runs every scenario, as many at once as the machine has cores (no more threads than scenarios),
+// the longest first so that the last one to start is a short one. Results
+// are stored by index: the caller sees them in file order whatever order they finished in.
+// Progress lines (stderr) are printed as runs finish.
+std::vector<ScenarioRun> RunAll(const std::vector<Scenario>& scenarios, const ReproduceOptions& opt) {
+  const std::size_t n = scenarios.size();
+  std::vector<ScenarioRun> runs(n);
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  auto cost = [&](std::size_t i) { return scenarios[i].sim.duration_s * std::max(1, scenarios[i].repetitions); };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return cost(a) > cost(b); });
+  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;
+  auto worker = [&] {
+    for (std::size_t k = next++; k < n; k = next++) {
+      const std::size_t i = order[k];
+      const auto& sc = scenarios[i];
+      ScenarioRun& run = runs[i];
+      try {
+        RunOptions ro;
+        ro.out_dir = opt.out_dir;
+        run.output = RunScenario(sc, ro);
+        run.output.result.series = {};
+      } catch (const std::exception& ex) {
+        run.error = ex.what();
+      }
+      if (opt.progress) {
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        std::cerr << fmt::format("[{}/{}] {} {}\n", ++done, n, sc.sim.name,
+                                 run.error.empty() ? fmt::format("{:.2f} s", run.output.result.wall_time_s)
+                                                   : std::string("failed"));
+      }
+    }
+  };
+  const std::size_t threads = std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, n);
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  return runs;
+}
+
 }  // namespace
 
 int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
@@ -194,15 +247,19 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
   table << fmt::format("{:<28}", "scenario");
   for (const auto& c : kShort) table << fmt::format(" {:>9}", c);
   table << "\n";
+  // The scenarios run in parallel, one per core (each run is independent: its own twin, buses
+  // and output files); the table, the report and the pairs below are then built in file order.
+  const std::vector<ScenarioRun> runs = RunAll(scenarios, opt);
   for (std::size_t i = 0; i < scenarios.size(); ++i) {
     const auto& sc = scenarios[i];
-    if (opt.progress) {
-      std::cerr << fmt::format("[{}/{}] {} ...", i + 1, scenarios.size(), sc.sim.name) << std::flush;
+    const ScenarioRun& run = runs[i];
+    if (!run.error.empty()) {
+      ++failed;
+      table << fmt::format("{:<28} FAILED: {}\n", sc.sim.name, run.error);
+      continue;
     }
-    try {
-      RunOptions ro;
-      ro.out_dir = opt.out_dir;
-      const auto out = RunScenario(sc, ro);
+    const auto& out = run.output;
+    {
       const auto& m = out.doc["metrics"];
       table << fmt::format("{:<28}", sc.sim.name);
       for (const auto& c : kColumns) table << fmt::format(" {:>9}", Cell(m[c]));
@@ -229,11 +286,6 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
       if (sc.repetitions > 1) e.notes += fmt::format("\n{} repetitions: the table shows their mean", sc.repetitions);
       if (!out.plot_error.empty()) e.notes += "\nplot not drawn: " + out.plot_error;
       entries.push_back(e);
-      if (opt.progress) std::cerr << fmt::format(" {:.2f} s\n", out.result.wall_time_s);
-    } catch (const std::exception& ex) {
-      ++failed;
-      table << fmt::format("{:<28} FAILED: {}\n", sc.sim.name, ex.what());
-      if (opt.progress) std::cerr << " failed\n";
     }
   }
   std::erase_if(pairs, [](const FieldPair& p) { return p.eps.is_null() || p.ehpv.is_null(); });

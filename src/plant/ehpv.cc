@@ -23,7 +23,12 @@ void EhpvParams::Validate() const {
   RequireNonNegative("ehpv.leakage_m3_s_pa", leakage_m3_s_pa);
 }
 
-Ehpv::Ehpv(const EhpvParams& params) : params_(params) { params_.Validate(); }
+Ehpv::Ehpv(const EhpvParams& params) : params_(params) {
+  params_.Validate();
+  reaction_delay_ns_ = FromSeconds(params_.reaction_delay_s);
+  outward_rate_ = 1.0 / params_.neutral_to_full_s;
+  inward_rate_ = 1.0 / params_.full_to_neutral_s;
+}
 
 void Ehpv::Step(double command, bool block, TimeNs now, double dt_s) {
   double u = block || !std::isfinite(command) ? 0.0 : Clamp(command, -1.0, 1.0);
@@ -36,7 +41,7 @@ void Ehpv::Step(double command, bool block, TimeNs now, double dt_s) {
       --pending_count_;
     }
     const int tail = (pending_head_ + pending_count_) % static_cast<int>(pending_.size());
-    pending_[tail] = {now + FromSeconds(params_.reaction_delay_s), u};
+    pending_[tail] = {now + reaction_delay_ns_, u};
     ++pending_count_;
   }
   while (pending_count_ > 0 && pending_[pending_head_].at <= now) {
@@ -47,7 +52,7 @@ void Ehpv::Step(double command, bool block, TimeNs now, double dt_s) {
   const double error = applied_command_ - spool_;
   if (std::fabs(error) <= 0.5 * params_.hysteresis_frac && applied_command_ != 0.0) return;
   const bool outward = error * spool_ > 0.0 || spool_ == 0.0;
-  const double rate_limit = outward ? 1.0 / params_.neutral_to_full_s : 1.0 / params_.full_to_neutral_s;
+  const double rate_limit = outward ? outward_rate_ : inward_rate_;
   const double rate = Clamp(error / params_.loop_time_constant_s, -rate_limit, rate_limit);
   double next = spool_ + rate * dt_s;
   // The centring spring returns the spool to neutral exactly when commanded to neutral.

@@ -93,6 +93,9 @@ class Ehpv {
   int pending_head_ = 0;
   int pending_count_ = 0;
   double last_command_ = 0.0;
+  TimeNs reaction_delay_ns_ = 0;  // the parameters' constants, once
+  double outward_rate_ = 0.0;     // 1 / neutral_to_full_s
+  double inward_rate_ = 0.0;      // 1 / full_to_neutral_s
   mutable int cd_generation_ = -1;  // Cd cached per oil temperature
   mutable double cd_ = 0.0;
   mutable double k_per_area_ = 0.0;  // Cd sqrt(2/rho)

@@ -121,29 +121,39 @@ HydrostaticValve::HydrostaticValve(const HydrostaticValveParams& params)
   half_backlash_rad_ = 0.5 * DegToRad(params_.backlash_deg);
 }
 
+void HydrostaticValve::CacheOil(const Oil& oil) const {
+  cd_generation_ = oil.generation();
+  cd_ = oil.DischargeCoefficient(params_.hydraulic_diameter_m, kNominalDpPa);
+  k_ = cd_ * std::sqrt(2.0 / oil.density());
+  a_neutral_ = k_ * 1.0 * params_.bypass_area_mm2 * 1e-6;  // the general formula at bypass_frac = 1
+}
+
 HydrostaticFlows HydrostaticValve::Flows(const Oil& oil, double supply_m3_s, double p_a_pa,
                                          double p_b_pa, double relief_pa) const {
   HydrostaticFlows f;
-  const double phi = std::fabs(deflection_deg());
+  if (cd_generation_ != oil.generation()) CacheOil(oil);
+  const double phi_signed = deflection_deg();
+  const double phi = std::fabs(phi_signed);
   const auto& p = params_;
-  const double bypass_frac =
-      phi <= p.overlap_deg ? 1.0
-                           : std::max(0.0, 1.0 - (phi - p.overlap_deg) / (p.bypass_closed_deg - p.overlap_deg));
-  const double meter_frac =
-      phi <= p.overlap_deg ? 0.0
-                           : std::min(1.0, (phi - p.overlap_deg) / (p.max_deflection_deg - p.overlap_deg));
-  if (cd_generation_ != oil.generation()) {
-    cd_generation_ = oil.generation();
-    cd_ = oil.DischargeCoefficient(p.hydraulic_diameter_m, kNominalDpPa);
+  const double q = std::max(0.0, supply_m3_s);
+  if (phi <= p.overlap_deg) {
+    // Inside the overlap (the column at rest, every EHPV step): open centre fully open, ports
+    // blocked. The same arithmetic as the general path below with bypass_frac = 1, b = 0.
+    const double a = a_neutral_;
+    double ps = a > 0.0 ? (q / a) * (q / a) : relief_pa;
+    if (ps > relief_pa) ps = relief_pa;
+    f.supply_pressure_pa = ps;
+    return f;
   }
+  const double bypass_frac = std::max(0.0, 1.0 - (phi - p.overlap_deg) / (p.bypass_closed_deg - p.overlap_deg));
+  const double meter_frac = std::min(1.0, (phi - p.overlap_deg) / (p.max_deflection_deg - p.overlap_deg));
   const double cd = cd_;
-  const double k = cd * std::sqrt(2.0 / oil.density());
+  const double k = k_;
   const double a = k * bypass_frac * p.bypass_area_mm2 * 1e-6;
   const double b = k * meter_frac * p.metering_area_max_mm2 * 1e-6;
-  const bool to_a = deflection_deg() > 0.0;
+  const bool to_a = phi_signed > 0.0;
   const double p_cyl = to_a ? p_a_pa : p_b_pa;
   const double p_ret = to_a ? p_b_pa : p_a_pa;
-  const double q = std::max(0.0, supply_m3_s);
   double ps = 0.0;
   double q_m = 0.0;
   if (b <= 0.0 || q <= 0.0) {
@@ -285,12 +295,6 @@ void HydrostaticValve::ClampAtCrossPin(double rotor_rate) {
     if ((omega_c_rad_s_ - rotor_rate) * lead > 0.0) omega_c_rad_s_ = rotor_rate;
   }
 }
-
-double HydrostaticValve::column_angle_deg() const { return RadToDeg(theta_c_rad_); }
-double HydrostaticValve::rotor_angle_deg() const { return RadToDeg(theta_m_rad_); }
-double HydrostaticValve::deflection_deg() const { return RadToDeg(theta_c_rad_ - theta_m_rad_); }
-double HydrostaticValve::column_rate_deg_s() const { return RadToDeg(omega_c_rad_s_); }
-double HydrostaticValve::motor_encoder_deg() const { return RadToDeg(theta_g_rad_); }
 
 double HydrostaticValve::ColumnDegPerStrokeM(double cylinder_area_m2) const {
   return 360.0 * cylinder_area_m2 / (params_.displacement_cc_rev * 1e-6);

@@ -31,6 +31,7 @@
 
 #include <cmath>
 
+#include "common/units.h"
 #include "plant/oil.h"
 
 namespace ehsteer::plant {
@@ -127,12 +128,13 @@ class HydrostaticValve {
   void Step(double motor_torque_cmd_nm, double metering_flow_m3_s, double supply_pressure_pa,
             double dt_s);
 
-  double column_angle_deg() const;
-  double rotor_angle_deg() const;
-  double deflection_deg() const;
-  double column_rate_deg_s() const;
+  // Inline: the plant reads them every step.
+  double column_angle_deg() const { return RadToDeg(theta_c_rad_); }
+  double rotor_angle_deg() const { return RadToDeg(theta_m_rad_); }
+  double deflection_deg() const { return RadToDeg(theta_c_rad_ - theta_m_rad_); }
+  double column_rate_deg_s() const { return RadToDeg(omega_c_rad_s_); }
   /// The motor encoder in column degrees (motor angle / N): what the EPS module measures.
-  double motor_encoder_deg() const;
+  double motor_encoder_deg() const { return RadToDeg(theta_g_rad_); }
   double motor_torque_nm() const { return motor_.torque_nm(); }
   double motor_current_a() const { return motor_.current_a(); }
   /// Torque the gears pass to the column [N m] (0 inside the backlash).
@@ -157,8 +159,13 @@ class HydrostaticValve {
   double displacement_m3_rad_;
   double gear_inertia_;
   double half_backlash_rad_;
-  mutable int cd_generation_ = -1;  // Cd cached per oil temperature
+  // Per oil temperature (Oil::generation): Cd, Cd sqrt(2/rho), and the open-centre conductance
+  // in neutral (|phi| within the overlap: the valve's state for every step of an EHPV run).
+  void CacheOil(const Oil& oil) const;
+  mutable int cd_generation_ = -1;
   mutable double cd_ = 0.0;
+  mutable double k_ = 0.0;
+  mutable double a_neutral_ = 0.0;
 };
 
 }  // namespace ehsteer::plant

@@ -25,15 +25,13 @@ WheelAngleSensor::WheelAngleSensor(const WheelAngleSensorParams& params,
   params_.Validate();
 }
 
-bool WheelAngleSensor::Step(double stroke_m, TimeNs now) {
-  if (now < next_sample_) return false;
+void WheelAngleSensor::Sample(double stroke_m, TimeNs now) {
   next_sample_ = now + period_ns_;
   const double q = params_.span_m / (std::ldexp(1.0, params_.adc_bits) - 1.0);
   const double half = 0.5 * params_.span_m;
   const double xq = std::round((stroke_m + half) / q) * q - half;
   const double noise = params_.noise_std_deg > 0.0 ? noise_(rng_) : 0.0;
   measured_deg_ = StrokeToAngleDeg(geometry_, xq) + noise;
-  return true;
 }
 
 }  // namespace ehsteer::plant

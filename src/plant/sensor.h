@@ -26,11 +26,17 @@ struct WheelAngleSensorParams {
 class WheelAngleSensor {
  public:
   WheelAngleSensor(const WheelAngleSensorParams& params, const SteeringGeometryParams& geometry);
-  /// Returns true when a new sample was taken at `now`.
-  bool Step(double stroke_m, TimeNs now);
+  /// Returns true when a new sample was taken at `now`. Inline: the plant calls it every step,
+  /// and samples one step in fifty.
+  bool Step(double stroke_m, TimeNs now) {
+    if (now < next_sample_) return false;
+    Sample(stroke_m, now);
+    return true;
+  }
   double measured_deg() const { return measured_deg_; }
 
  private:
+  void Sample(double stroke_m, TimeNs now);
   WheelAngleSensorParams params_;
   SteeringGeometryParams geometry_;
   std::mt19937 rng_;

@@ -228,8 +228,12 @@ void HilRig::ServiceField(TimeNs now) {
     tractor_->Step({v, DegToRad(plant_.outputs().angle_deg)}, dt);
     distance_m_ += std::hypot(tractor_->state().x_m - before_x, tractor_->state().y_m - before_y);
     // Ground roughness: z_{k+1} = a z_k + sigma sqrt(1 - a^2) n_k (exact for any dt).
-    const double a = std::exp(-dt / field.load_variation_correlation_s);
-    load_factor_ = a * load_factor_ + field.load_variation_frac * std::sqrt(1.0 - a * a) * normal_(load_rng_);
+    if (dt != load_dt_s_) {  // the same expressions, evaluated once per step size
+      load_dt_s_ = dt;
+      load_a_ = std::exp(-dt / field.load_variation_correlation_s);
+      load_gain_ = field.load_variation_frac * std::sqrt(1.0 - load_a_ * load_a_);
+    }
+    load_factor_ = load_a_ * load_factor_ + load_gain_ * normal_(load_rng_);
   }
   if (config_.load.kind == LoadKind::kField) {
     const double force = vehicle::SteeringLoadFromSpeed(v) * std::max(0.0, 1.0 + load_factor_);

@@ -186,6 +186,9 @@ class HilRig {
   double load_factor_ = 0.0;  ///< ground-roughness variation of the steering load (Gauss-Markov)
   std::mt19937 load_rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
+  double load_dt_s_ = -1.0;   // the step of the two cached factors below (the node tick: fixed)
+  double load_a_ = 0.0;       // exp(-dt / correlation)
+  double load_gain_ = 0.0;    // variation * sqrt(1 - a^2)
 };
 
 /// The path tracker's configuration for a field scenario: field.tracker with the tractor's
