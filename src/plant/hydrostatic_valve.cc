@@ -13,16 +13,17 @@ namespace ehsteer::plant {
 namespace {
 constexpr double kNominalDpPa = 5.0e5;  // Cd evaluated at this drop (weak dependence)
 
-// Supply-node pressure u^2 for  a u + b sqrt(u^2 - pc) = q,  u in [sqrt(pc), q/a].
+// Supply-node pressure u^2 for  a u + b sqrt(u^2 - pc) = q,  u in [sqrt(pc), q/a], called with
+// a sqrt(pc) < q and b > 0 (so the root exists and is unique: the left side rises with u).
+// Squaring b sqrt(u^2 - pc) = q - a u gives (b^2 - a^2) u^2 + 2 a q u - (q^2 + b^2 pc) = 0, whose
+// root in the interval, in the cancellation-free form, is
+//   u = (q^2 + b^2 pc) / (a q + b sqrt(q^2 + pc (b^2 - a^2)))
+// (the other root is negative for b > a and above q/a for b < a; the radicand exceeds
+// q^2 - a^2 pc > 0). Closed form: it replaced a 40-step bisection with a square root per step,
+// the hot spot of every EPS run; test/hydrostatic_valve_test.cc checks the flow balance.
 double SolveSupplyRoot(double a, double b, double q, double pc) {
-  double lo = std::sqrt(pc);
-  double hi = a > 0.0 ? q / a : lo + q / b;
-  for (int i = 0; i < 40; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    const double f = a * mid + b * std::sqrt(std::max(0.0, mid * mid - pc)) - q;
-    (f > 0.0 ? hi : lo) = mid;
-  }
-  return 0.5 * (lo + hi);
+  const double radicand = q * q + pc * (b * b - a * a);
+  return (q * q + b * b * pc) / (a * q + b * std::sqrt(std::max(0.0, radicand)));
 }
 }  // namespace
 

@@ -85,7 +85,7 @@ TEST(HydrostaticValveTest, TheColumnStartsOnlyAfterTheGearsCrossTheirBacklash) {
   HydrostaticValve v{p};
   double lead_at_start = NAN;
   for (int i = 0; i < 2000 && std::isnan(lead_at_start); ++i) {
-    v.Step(0.3, 0.0, 0.0, kDt);
+    v.Step(0.84, 0.0, 0.0, kDt);
     if (v.column_angle_deg() > 1e-6) lead_at_start = v.motor_encoder_deg() - v.column_angle_deg();
   }
   EXPECT_GE(lead_at_start, 0.5 * p.backlash_deg - 1e-3);
@@ -140,6 +140,35 @@ TEST(HydrostaticValveTest, ChamberPressureChangesPastFiveDegreesAndTheCylinderMo
   EXPECT_LT(t.pressure_deg, 8.0);
   EXPECT_GT(t.motion_deg, 9.0);
   EXPECT_LT(t.motion_deg, 12.5);
+}
+
+// The supply node (header: Q_s = Cd A_bp sqrt(2 P_s / rho) + Cd A_m sqrt(2 (P_s - P_cyl) / rho))
+// is solved in closed form: the pressure it returns balances the supply flow to rounding, with the
+// open centre partly open (11 and 12.5 deg) and closed (14 deg, past bypass_closed_deg = 13).
+TEST(HydrostaticValveTest, TheSupplyPressureBalancesTheSupplyFlowThroughOpenCentreAndMeteringEdge) {
+  constexpr double kBalanceTolerance = 1e-9;  // relative to the supply flow: rounding, not a fit
+  const HydrostaticValveParams p;
+  const Oil oil{OilParams{}};
+  const double cd = oil.DischargeCoefficient(p.hydraulic_diameter_m, 5.0e5);  // the valve's nominal drop
+  const double k = cd * std::sqrt(2.0 / oil.density());
+  const double q = LpmToM3s(10.5);
+  for (const double target_deg : {11.0, 12.5, 14.0}) {
+    HydrostaticValve v{p};
+    for (int i = 0; i < 200000 && v.deflection_deg() < target_deg; ++i) v.Step(0.84, 0.0, 0.0, kDt);
+    const double phi = v.deflection_deg();
+    ASSERT_GE(phi, target_deg);
+    ASSERT_LT(phi, p.max_deflection_deg);
+    for (const double p_cyl : {1e5, 3e5}) {
+      const auto f = v.Flows(oil, q, p_cyl, 0.0, 140e5);
+      const double bypass = std::max(0.0, 1.0 - (phi - p.overlap_deg) / (p.bypass_closed_deg - p.overlap_deg));
+      const double meter = std::min(1.0, (phi - p.overlap_deg) / (p.max_deflection_deg - p.overlap_deg));
+      const double q_bypass = k * bypass * p.bypass_area_mm2 * 1e-6 * std::sqrt(f.supply_pressure_pa);
+      const double q_meter = k * meter * p.metering_area_max_mm2 * 1e-6 * std::sqrt(f.supply_pressure_pa - p_cyl);
+      EXPECT_GT(f.supply_pressure_pa, p_cyl) << phi << " deg";
+      EXPECT_NEAR(q_bypass + q_meter, q, kBalanceTolerance * q) << phi << " deg, " << p_cyl << " Pa";
+      EXPECT_NEAR(f.metering_flow_m3_s, q_meter, kBalanceTolerance * q) << phi << " deg, " << p_cyl << " Pa";
+    }
+  }
 }
 
 }  // namespace
