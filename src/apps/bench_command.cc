@@ -116,7 +116,11 @@ nlohmann::json RunBenchmarks(double simulated_s, double field_s) {
     j["field_path_completed"] = fr.path_completed;
     j["field_hour_wall_s"] = 3600.0 * fr.wall_time_s / fr.duration_s;
   }
-  j["targets"] = {{"realtime_factor_min", 2000}, {"controller_step_ns_max", 200}, {"field_hour_wall_s_max", 10}};
+  // Issue 9 section 4 raised the loop targets (docs/benchmarks.md states how far they are).
+  j["targets"] = {{"realtime_factor_min", 10000},
+                  {"field_realtime_factor_min", 5000},
+                  {"controller_step_ns_max", 200},
+                  {"field_hour_wall_s_max", 10}};
   return j;
 }
 

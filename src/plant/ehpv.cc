@@ -32,6 +32,12 @@ Ehpv::Ehpv(const EhpvParams& params) : params_(params) {
 
 void Ehpv::Step(double command, bool block, TimeNs now, double dt_s) {
   double u = block || !std::isfinite(command) ? 0.0 : Clamp(command, -1.0, 1.0);
+  if (u == 0.0 && last_command_ == 0.0 && pending_count_ == 0 && applied_command_ == 0.0 && spool_ == 0.0) {
+    // Blocked or in neutral and settled (every step of an EPS run): the general step below
+    // ends with spool_ = applied_command_ and changes nothing else.
+    spool_ = applied_command_;
+    return;
+  }
   // The actuator reacts to a command after its reaction delay: queue changes only.
   if (u != last_command_) {
     last_command_ = u;
