@@ -23,10 +23,21 @@ void EhpvParams::Validate() const {
   RequireNonNegative("ehpv.leakage_m3_s_pa", leakage_m3_s_pa);
 }
 
-Ehpv::Ehpv(const EhpvParams& params) : params_(params) { params_.Validate(); }
+Ehpv::Ehpv(const EhpvParams& params) : params_(params) {
+  params_.Validate();
+  reaction_delay_ns_ = FromSeconds(params_.reaction_delay_s);
+  outward_rate_ = 1.0 / params_.neutral_to_full_s;
+  inward_rate_ = 1.0 / params_.full_to_neutral_s;
+}
 
 void Ehpv::Step(double command, bool block, TimeNs now, double dt_s) {
   double u = block || !std::isfinite(command) ? 0.0 : Clamp(command, -1.0, 1.0);
+  if (u == 0.0 && last_command_ == 0.0 && pending_count_ == 0 && applied_command_ == 0.0 && spool_ == 0.0) {
+    // Blocked or in neutral and settled (every step of an EPS run): the general step below
+    // ends with spool_ = applied_command_ and changes nothing else.
+    spool_ = applied_command_;
+    return;
+  }
   // The actuator reacts to a command after its reaction delay: queue changes only.
   if (u != last_command_) {
     last_command_ = u;
@@ -36,7 +47,7 @@ void Ehpv::Step(double command, bool block, TimeNs now, double dt_s) {
       --pending_count_;
     }
     const int tail = (pending_head_ + pending_count_) % static_cast<int>(pending_.size());
-    pending_[tail] = {now + FromSeconds(params_.reaction_delay_s), u};
+    pending_[tail] = {now + reaction_delay_ns_, u};
     ++pending_count_;
   }
   while (pending_count_ > 0 && pending_[pending_head_].at <= now) {
@@ -47,7 +58,7 @@ void Ehpv::Step(double command, bool block, TimeNs now, double dt_s) {
   const double error = applied_command_ - spool_;
   if (std::fabs(error) <= 0.5 * params_.hysteresis_frac && applied_command_ != 0.0) return;
   const bool outward = error * spool_ > 0.0 || spool_ == 0.0;
-  const double rate_limit = outward ? 1.0 / params_.neutral_to_full_s : 1.0 / params_.full_to_neutral_s;
+  const double rate_limit = outward ? outward_rate_ : inward_rate_;
   const double rate = Clamp(error / params_.loop_time_constant_s, -rate_limit, rate_limit);
   double next = spool_ + rate * dt_s;
   // The centring spring returns the spool to neutral exactly when commanded to neutral.
