@@ -82,3 +82,11 @@ add_test(NAME faults_cli_tests
   COMMAND ${CMAKE_COMMAND} -E env EHSTEER=$<TARGET_FILE:ehsteer>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test/faults_cli_test.sh
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+# `ehsteer calibrate` (calibrate_command.h, docs/calibrate.md): end to end against `ehsteer plant`
+# over the UDP bus, identified values checked against the twin's own parameters.
+target_sources(ehsteer PRIVATE calibrate_command.cc)
+add_test(NAME calibrate_cli_tests
+  COMMAND ${CMAKE_COMMAND} -E env EHSTEER=$<TARGET_FILE:ehsteer>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/test/calibrate_cli_test.sh
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(calibrate_cli_tests PROPERTIES RUN_SERIAL TRUE TIMEOUT 400)

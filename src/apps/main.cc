@@ -16,6 +16,7 @@
 //   ehsteer can replay FILE [--speed X | --fast] --to TRANSPORT [--interface NAME]
 //   ehsteer vt --can1 SPEC [--can2 SPEC] [--config FILE] [--listen HOST:PORT]   (vt_commands.h)
 //   ehsteer live SCENARIO [--speed X] [--listen HOST:PORT]                      (vt_commands.h)
+//   ehsteer calibrate SCENARIO | --can1 SPEC --can2 SPEC [--out DIR] [--yes] ... (calibrate_command.h)
 // Exit codes: 0 ok, 1 a run failed, 2 bad input (the message names the file, key and value).
 #include <cmath>
 #include <filesystem>
@@ -26,6 +27,7 @@
 #include <fmt/format.h>
 
 #include "apps/bench_command.h"
+#include "apps/calibrate_command.h"
 #include "apps/process_commands.h"
 #include "apps/can_commands.h"
 #include "apps/vt_commands.h"
@@ -287,6 +289,7 @@ int main(int argc, char** argv) {
 
   ehsteer::apps::CanCommands can_commands(app);
   ehsteer::apps::VtCommands vt_commands(app);
+  ehsteer::apps::CalibrateCommand calibrate_command(app);
 
   try {
     app.parse(argc, argv);
@@ -299,6 +302,7 @@ int main(int argc, char** argv) {
     if (*run) return CmdRun(file, sets, out, json, can_log, pcap, log_epoch_s);
     if (can_commands.Selected()) return can_commands.Run(std::cout);
     if (vt_commands.Selected()) return vt_commands.Run(std::cout);
+    if (calibrate_command.Selected()) return calibrate_command.Run(std::cout);
     if (*rep) {
       ReproduceOptions ro;
       ro.out_dir = rep_out;
