@@ -63,6 +63,7 @@ struct CalibrateCommand::Impl {
   bool no_check = false;
   bool yes = false;
   bool no_dead_time = false;
+  bool sched_fifo = false;
   experiments::CalibrationOptions options;
 
   int RunTwin(std::ostream& out_stream);
@@ -87,6 +88,7 @@ CalibrateCommand::CalibrateCommand(CLI::App& app) : impl_(std::make_unique<Impl>
                     "twin: the scenario the calibrated controller is checked on (default: SCENARIO)");
   m.cmd->add_flag("--no-check", m.no_check, "twin: skip the check runs");
   m.cmd->add_flag("--yes", m.yes, "over CAN: do not ask before the first motion (tests, scripts)");
+  m.cmd->add_flag("--sched-fifo", m.sched_fifo, "over CAN: ask for SCHED_FIFO (needs CAP_SYS_NICE)");
   m.cmd->add_flag("--no-dead-time", m.no_dead_time, "skip the closed-loop dead-time identification");
   m.cmd->add_option("--centre", m.options.centre_deg, "the angle the limits are around (deg, default 0)");
   m.cmd->add_option("--limit", m.options.limit_deg, "abort beyond centre +- this (deg, default 15)");
@@ -94,7 +96,7 @@ CalibrateCommand::CalibrateCommand(CLI::App& app) : impl_(std::make_unique<Impl>
   m.cmd->add_option("--window", m.options.window_deg, "rate window centre +- this (deg, default 4)");
   m.cmd->add_option("--setpoints", m.options.setpoints, "set-points of the rate steps (default 40,50,...,250)")
       ->delimiter(',');
-  m.cmd->add_option("--wheel-timeout", m.options.wheel_timeout_s, "abort after this long without 0x105 (s, default 0.1)");
+  m.cmd->add_option("--wheel-timeout", m.options.wheel_timeout_s, "abort after this long without 0x105 (s, default 0.2)");
   m.cmd->add_option("--manual-input", m.options.manual_input_deg,
                     "wheel motion not made by the valve that aborts (steering-wheel input, deg, default 0.5)");
 }
@@ -200,6 +202,11 @@ int CalibrateCommand::Impl::RunCan(std::ostream& o) {
   g_calibrate_stop = false;
   std::signal(SIGINT, OnCalibrateSignal);
   std::signal(SIGTERM, OnCalibrateSignal);
+  if (sched_fifo) {
+    std::string why;
+    o << (ecu::RealTimeLoop::EnableSchedFifo(50, &why) ? std::string("SCHED_FIFO priority 50\n")
+                                                       : "warning: " + why + " - running with the normal scheduler\n");
+  }
   ecu::RealTimeLoop loop(kNsPerMs);
   const TimeNs wait_for_ready = 3 * kNsPerS;
   TimeNs next_status = loop.start_ns() + kNsPerS;

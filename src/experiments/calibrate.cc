@@ -96,6 +96,7 @@ Calibrator::Calibrator(const CalibrationOptions& options, const ecu::SteeringEcu
   result_.controller = ecu.controller;
   window_t_.reserve(4096);
   window_y_.reserve(4096);
+  slopes_.reserve(4096);
   const std::size_t rows = static_cast<std::size_t>(options_.setpoints.size() * 2 * 4 + 300) * 100;
   result_.all.t_s.reserve(rows);
   result_.all.target_deg.reserve(rows);
@@ -376,18 +377,20 @@ void Calibrator::EndMove(bool moved, double t_s) {
     }
   } else if (done.kind == MoveKind::kRate) {
     ValvePoint p{done.setpoint, std::nullopt};
-    if (moved && window_t_.size() >= 3) {
-      // Least-squares slope of the angle over the window's samples.
-      const std::size_t n = window_t_.size();
-      double st = 0, sy = 0, stt = 0, sty = 0;
-      for (std::size_t i = 0; i < n; ++i) {
-        st += window_t_[i];
-        sy += window_y_[i];
-        stt += window_t_[i] * window_t_[i];
-        sty += window_t_[i] * window_y_[i];
+    if (moved && window_t_.size() >= 4) {
+      // Median of the slopes between sample i and sample i + n/2 (each spans half the window):
+      // a burst of late samples (a busy bus or host) moves a few of them, not the median.
+      const std::size_t n = window_t_.size(), h = n / 2;
+      slopes_.clear();
+      for (std::size_t i = 0; i + h < n; ++i) {
+        const double dt = window_t_[i + h] - window_t_[i];
+        if (dt > 1e-3) slopes_.push_back((window_y_[i + h] - window_y_[i]) / dt);
       }
-      const double den = n * stt - st * st;
-      if (den > 0) p.rate_deg_s = std::fabs((n * sty - st * sy) / den);
+      if (!slopes_.empty()) {
+        auto mid = slopes_.begin() + static_cast<std::ptrdiff_t>(slopes_.size() / 2);
+        std::nth_element(slopes_.begin(), mid, slopes_.end());
+        p.rate_deg_s = std::fabs(*mid);
+      }
     }
     dir.points.push_back(p);
   } else if (done.kind == MoveKind::kSine) {

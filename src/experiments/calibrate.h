@@ -16,8 +16,9 @@
 //     [db, 250] to 5 units: p = the smallest breaking pulse; sf_impulse = max over directions of
 //     (p - db) (the controller adds the impulse to its dead-band set-point, which is >= a ~ db).
 //   3 rates, per set-point and direction: from -start_deg (+start_deg) the set-point is stepped
-//     on; the steady rate is the least-squares slope of the measured angle over the window
-//     [-window_deg, +window_deg]; the valve blocks at the window's end. max rate = the mean of
+//     on; the steady rate is the median of the slopes (y[i + n/2] - y[i]) / (t[i + n/2] - t[i])
+//     of the n angle samples inside the window [-window_deg, +window_deg] (robust to a burst of
+//     late samples); the valve blocks at the window's end. max rate = the mean of
 //     both directions' rates at the largest set-point.
 //     Fit (FitValveTransform, identify.h):  setpoint = a exp(b rate) on both directions pooled
 //     (the controller's transform is symmetric), and per direction (flow-gain asymmetry).
@@ -60,7 +61,7 @@ struct CalibrationOptions {
   double probe_hold_s = 1.0;      ///< dead-band probe: set-point held at most this long
   double pulse_watch_s = 0.6;     ///< impulse probe: motion looked for this long after the pulse
   double settle_s = 0.4;          ///< valve blocked between probes
-  double wheel_timeout_s = 0.1;   ///< --wheel-timeout
+  double wheel_timeout_s = 0.2;   ///< --wheel-timeout (a loaded 2-core PC runs late; the PVED-CC blocks after 0.3 s)
   double manual_input_deg = 0.5;  ///< --manual-input: motion that is not the valve's
   double position_tolerance_deg = 0.6;
   double max_step_s = 20.0;       ///< a rate step that has not crossed its window by then: no rate
@@ -192,7 +193,7 @@ class Calibrator {
   std::size_t rate_index_ = 0;
   int rate_sign_ = 1;
   bool rate_positioned_ = false;
-  std::vector<double> window_t_, window_y_;
+  std::vector<double> window_t_, window_y_, slopes_;
   control::SteeringController loop_;
   double sine_start_s_ = 0.0;
   CalibrationResult result_;
