@@ -719,9 +719,9 @@ std::vector<std::string> WriteCalibrationReport(const CalibrationResult& r, cons
       s.title = "set-point per steady rate, both directions, and the fits setpoint = a exp(b rate)";
       s.panels = {{"measured and fitted", "set-point",
                    {{"left (+), measured", 2, "x1y1", "points pt 7"},
-                    {"left fit", 3, "x1y1", "points pt 1"},
+                    {"left fit", 3, "x1y1", "lines"},
                     {"right (-), measured", 4, "x1y1", "points pt 5"},
-                    {"right fit", 5, "x1y1", "points pt 2"},
+                    {"right fit", 5, "x1y1", "lines dt 2"},
                     {"pooled fit (the controller's transform)", 6, "x1y1", "points pt 6"}}},
                   {"residuals of the pooled fit, ln(set-point) - ln(a exp(b rate))", "residual",
                    {{"left (+)", 7, "x1y1", "points pt 7"}, {"right (-)", 8, "x1y1", "points pt 5"}}}};
