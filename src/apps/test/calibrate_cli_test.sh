@@ -49,9 +49,19 @@ check "no config is written after an abort" "[ ! -f $out/refused/calibration.tom
 "$EHSTEER" calibrate --can1 "udp:127.0.0.1:$c1c,$c1p" --can2 "udp:127.0.0.1:$c2c,$c2p" --yes --sched-fifo \
   --setpoints 40,60,90,130,180,250 --out "$out/udp" > "$out/udp.txt" 2>&1
 echo $? > "$out/udp_rc"
+# SIGINT in the middle of a motion: abort, "block" for 300 ms, exit 1 with the reason.
+"$EHSTEER" calibrate --can1 "udp:127.0.0.1:$c1c,$c1p" --can2 "udp:127.0.0.1:$c2c,$c2p" --yes \
+  --out "$out/sigint" > "$out/sigint.txt" 2> "$out/sigint.err" &
+cal_pid=$!
+sleep 3
+kill -INT $cal_pid
+wait $cal_pid
+echo $? > "$out/sigint_rc"
 stop_plant
 tail -12 "$out/udp.txt"
 check "calibration over the UDP bus completes (exit 0)" "[ \"\$(cat $out/udp_rc)\" = 0 ]"
+check "SIGINT aborts (exit 1, 'interrupted', valve blocked)" \
+  "[ \"\$(cat $out/sigint_rc)\" = 1 ] && grep -q 'interrupted' $out/sigint.err && grep -q 'valve is blocked' $out/sigint.err"
 check "it wrote the config, the report and the plots" \
   "[ -f $out/udp/calibration.toml ] && [ -f $out/udp/calibration.md ] && ls $out/udp/*.svg >/dev/null"
 

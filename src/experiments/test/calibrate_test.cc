@@ -9,6 +9,7 @@
 //   safety            - aborts with the named option, valve commands "block" after an abort.
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include <unistd.h>
@@ -125,34 +126,40 @@ TEST(CalibrationOptions, BadValuesNameTheOption) {
   EXPECT_THROW(p.Validate(), ConfigError);
 }
 
-// A sensor that stops: the node aborts on the wheel-angle timeout and every valve command
-// after that is "block".
-TEST(Calibrator, WheelAngleTimeoutAbortsAndBlocksTheValve) {
+// A fake channel 2: the calibrator's node and a sensor whose angle is given as a function of time
+// (nullopt: silent). Runs 4 s; counts the valve commands after the node finished.
+struct FakeRun {
+  CalibratorState state;
+  std::string reason;
+  int commands_after_end = 0;
+  int open_after_end = 0;
+};
+template <class AngleAt>
+FakeRun RunAgainstFakeSensor(AngleAt angle_at) {
   can::VirtualBus bus1(sim::ChannelParams(1));
   can::VirtualBus bus2(sim::ChannelParams(2));
   can::VirtualBusPort node1(bus1), node2(bus2), sensor(bus2);
-  CalibrationOptions o;
-  Calibrator cal(o, ecu::SteeringEcuConfig{}, node1, node2);
-  const TimeNs sensor_stops = 2 * kNsPerS;
-  int commands_after_abort = 0, open_after_abort = 0;
+  Calibrator cal(CalibrationOptions{}, ecu::SteeringEcuConfig{}, node1, node2);
+  FakeRun run;
   bool confirmed = false;
   for (TimeNs t = 0; t < 4 * kNsPerS; t += kNsPerMs) {
     bus1.AdvanceTo(t);
     bus2.AdvanceTo(t);
-    if (t < sensor_stops && t % (10 * kNsPerMs) == 0) {
-      can::SteeredWheelAngle a;
-      a.wheel_angle_deg = 0.0;
-      sensor.Send(can::Encode(a), t);
+    const std::optional<double> a = angle_at(ToSeconds(t));
+    if (a && t % (10 * kNsPerMs) == 0) {
+      can::SteeredWheelAngle msg;
+      msg.wheel_angle_deg = *a;
+      sensor.Send(can::Encode(msg), t);
     }
     can::Frame f;
     TimeNs ts = 0;
     while (sensor.Receive(f, ts)) {
       if (!f.extended || can::PgnOf(f.id) != can::kAuxValveCommandPgnBase) continue;
       const auto d = can::DecodeAuxValveCommand(f);
-      ASSERT_TRUE(d);
+      if (!d) continue;
       if (cal.finished()) {
-        ++commands_after_abort;
-        if (d.value.state != can::ValveState::kBlock || can::SetPointOf(d.value) != 0) ++open_after_abort;
+        ++run.commands_after_end;
+        if (d.value.state != can::ValveState::kBlock || can::SetPointOf(d.value) != 0) ++run.open_after_end;
       }
     }
     cal.Tick(t);
@@ -161,11 +168,28 @@ TEST(Calibrator, WheelAngleTimeoutAbortsAndBlocksTheValve) {
       cal.Confirm(t);
     }
   }
-  ASSERT_TRUE(cal.finished());
-  EXPECT_EQ(cal.state(), CalibratorState::kAborted);
-  EXPECT_NE(cal.result().abort_reason.find("no wheel angle"), std::string::npos) << cal.result().abort_reason;
-  EXPECT_GT(commands_after_abort, 100);
-  EXPECT_EQ(open_after_abort, 0);
+  run.state = cal.state();
+  run.reason = cal.result().abort_reason;
+  return run;
+}
+
+TEST(Calibrator, WheelAngleTimeoutAbortsAndBlocksTheValve) {
+  const auto r = RunAgainstFakeSensor([](double t) { return t < 2.0 ? std::optional<double>(0.0) : std::nullopt; });
+  EXPECT_EQ(r.state, CalibratorState::kAborted);
+  EXPECT_NE(r.reason.find("no wheel angle"), std::string::npos) << r.reason;
+  EXPECT_GT(r.commands_after_end, 100);
+  EXPECT_EQ(r.open_after_end, 0);
+}
+
+// The driver turns the wheel (1 deg/s to the right from 1.5 s): whatever the probe, the motion is
+// not the valve's (against a left command, or on after the block), so the node aborts.
+TEST(Calibrator, SteeringWheelInputAbortsAndBlocksTheValve) {
+  const auto r = RunAgainstFakeSensor(
+      [](double t) { return std::optional<double>(t < 1.5 ? 0.0 : -1.0 * (t - 1.5)); });
+  EXPECT_EQ(r.state, CalibratorState::kAborted);
+  EXPECT_NE(r.reason.find("steering-wheel input"), std::string::npos) << r.reason;
+  EXPECT_GT(r.commands_after_end, 50);
+  EXPECT_EQ(r.open_after_end, 0);
 }
 
 }  // namespace
