@@ -47,6 +47,13 @@ void PrintResult(const experiments::CalibrationResult& r, std::ostream& out) {
   out << fmt::format("fit pooled: setpoint = {:.3f} * exp({:.5f} * rate)  R2 = {:.4f} ({} points)  (the controller's)\n",
                      r.fit.a, r.fit.b_per_deg_s, r.fit.r2, r.fit.points_used);
   out << fmt::format("dead time (sine-lag):        {} s\n", Opt(r.tau_dt_s, "{:.3f}"));
+  const auto db = std::min(r.left.dead_band_setpoint.value_or(0.0), r.right.dead_band_setpoint.value_or(0.0));
+  if (r.fit.a > 0.0 && r.fit.a < db - 5.0) {
+    out << fmt::format("warning: transform a = {:.1f} is well below the dead band {:.0f}: the rate curve is not "
+                       "exponential (R2 {:.3f}; a load on the cylinder?) and the dead-band term will not leave the "
+                       "dead zone; calibrate unloaded, as the thesis did (docs/calibrate.md)\n",
+                       r.fit.a, db, r.fit.r2);
+  }
   out << fmt::format("calibration took {:.1f} s\n", r.duration_s);
 }
 

@@ -16,6 +16,7 @@
 #include "common/error.h"
 #include "experiments/metrics.h"
 #include "experiments/plot.h"
+#include "experiments/runner.h"
 #include "sim/hil_simulation.h"
 
 namespace ehsteer::experiments {
@@ -32,6 +33,8 @@ constexpr double kPositionHoldS = 0.3;
 constexpr double kPositionGainPerDeg = 6.0;  // set-point units per degree of error above db
 constexpr double kPositionMaxSetpoint = 120.0;
 constexpr double kCoastS = 0.3;               // motion after a block that is still the valve's
+constexpr double kMaxCoastS = 2.0;            // ... at most this long (a loaded cylinder creeps)
+constexpr double kRestDegPerTick = 0.02;      // at rest: under 2 deg/s over one 10 ms control step
 constexpr double kRecentreDeg = 3.0;          // probes start within this of the centre
 // Dead time: the rule of `identify deadtime`, sine-lag (identify.cc).
 constexpr double kSineAmplitudeDeg = 5.0;
@@ -97,6 +100,9 @@ Calibrator::Calibrator(const CalibrationOptions& options, const ecu::SteeringEcu
   window_t_.reserve(4096);
   window_y_.reserve(4096);
   slopes_.reserve(4096);
+  for (auto* v : {&result_.sine.t_s, &result_.sine.target_deg, &result_.sine.measured_deg, &result_.sine.setpoint}) {
+    v->reserve(static_cast<std::size_t>(kSinePeriods / kSineFrequencyHz / ToSeconds(kControlPeriodNs)) + 16);
+  }
   const std::size_t rows = static_cast<std::size_t>(options_.setpoints.size() * 2 * 4 + 300) * 100;
   result_.all.t_s.reserve(rows);
   result_.all.target_deg.reserve(rows);
@@ -261,10 +267,15 @@ int Calibrator::StepMove(double t) {
     return false;
   };
   switch (move_.kind) {
-    case MoveKind::kSettle:
-      if (dt >= kCoastS && !settled_ref_) {
+    case MoveKind::kSettle: {
+      // The valve's own motion ends when the wheel has come to rest (under a load the cylinder
+      // can creep on for a while after the block): from then on any motion is not the valve's.
+      const bool still = dt >= kCoastS && std::fabs(angle_deg_ - coast_ref_deg_) < kRestDegPerTick;
+      coast_ref_deg_ = angle_deg_;
+      if (!settled_ref_ && (still || dt >= kMaxCoastS)) {
         settled_ref_ = true;
         settled_deg_ = angle_deg_;
+        settled_at_s_ = dt;
       }
       if (settled_ref_ && std::fabs(angle_deg_ - settled_deg_) > options_.manual_input_deg) {
         Fail(fmt::format("the wheel moved {:.2f} deg with the valve blocked: steering-wheel input? (--manual-input {} "
@@ -272,8 +283,9 @@ int Calibrator::StepMove(double t) {
                          angle_deg_ - settled_deg_, options_.manual_input_deg));
         return 0;
       }
-      if (dt >= move_.duration_s) EndMove(last_moved_, t);
+      if (settled_ref_ && dt >= std::max(move_.duration_s, settled_at_s_ + kPositionHoldS)) EndMove(last_moved_, t);
       return 0;
+    }
     case MoveKind::kPosition: {
       const double e = move_.target_deg - angle_deg_;
       if (std::fabs(e) <= options_.position_tolerance_deg) {
@@ -336,7 +348,7 @@ int Calibrator::StepMove(double t) {
       in.engaged = true;
       in.target_rate_deg_s = kSineAmplitudeDeg * w * std::cos(w * ts);
       const auto o = loop_.Step(in, ToSeconds(kControlPeriodNs));
-      if (ts >= kSineRunInS) {
+      if (ts >= kSineRunInS && result_.sine.t_s.size() < result_.sine.t_s.capacity()) {
         auto& s = result_.sine;
         s.t_s.push_back(ts);
         s.target_deg.push_back(move_.target_deg);
@@ -620,7 +632,14 @@ std::string ControllerConfigToml(const CalibrationResult& r, const std::string& 
 }
 
 CalibrationResult CalibrateOnTwin(const Scenario& scenario, const TwinCalibrationOptions& options) {
-  sim::SimConfig c = scenario.sim;
+  // A HIL load given as a peak is an orifice found on the scenario's own target (runner.h), as
+  // the plant process does; the calibration then runs against that orifice.
+  Scenario loaded = scenario;
+  if (loaded.sim.load.kind == sim::LoadKind::kHil && loaded.sim.load.orifice_area_mm2 <= 0.0 &&
+      loaded.sim.load.peak_load_n > 0.0) {
+    ResolveLoadOrifice(loaded);
+  }
+  sim::SimConfig c = loaded.sim;
   c.system = sim::SteeringSystem::kEhpv;
   c.sinks.clear();
   c.field.path.kind = sim::PathKind::kNone;

@@ -30,7 +30,8 @@
 // Safety: abort (valve blocked, reason kept) when the measured angle leaves centre +- limit, when
 //   no wheel angle came for wheel_timeout_s, when the angle is "not available", non-finite or
 //   beyond 45 deg, when the address is lost, when the wheel moves manual_input_deg with the valve
-//   blocked (after settle_s) or against the commanded direction (steering-wheel input), when a
+//   blocked (from when it came to rest after the block: under 2 deg/s after at least 0.3 s, at
+//   most 2 s) or against the commanded direction (steering-wheel input), when a
 //   motion does not end in its time, or on Abort() (SIGINT). No motion before Confirm().
 // Tick never throws and allocates only when a probe result is recorded (a few hundred times per
 // calibration, not per control step of a loop with a deadline budget).
@@ -178,6 +179,8 @@ class Calibrator {
   double move_start_deg_ = 0.0;
   double settled_deg_ = 0.0;
   bool settled_ref_ = false;
+  double settled_at_s_ = 0.0;
+  double coast_ref_deg_ = 0.0;
   double pulse_end_s_ = 0.0;
   int position_tries_ = 0;
   double in_tolerance_since_s_ = -1.0;
