@@ -206,9 +206,9 @@ int CalibrateCommand::Impl::RunCan(std::ostream& o) {
   o << fmt::format("ehsteer calibrate: can1 {}, can2 {}, address 0x{:02X}, valve {}, limits {:+.1f} +- {:.1f} deg\n",
                    can1, can2, sc.sim.ecu.address, sc.sim.ecu.valve_number, options.centre_deg, options.limit_deg)
       << std::flush;
+  // Until the operator confirms nothing moves: SIGINT at the prompt ends the process the default
+  // way (the PVED-CC blocks on its own timeout). From the first motion on, it aborts the node.
   g_calibrate_stop = false;
-  std::signal(SIGINT, OnCalibrateSignal);
-  std::signal(SIGTERM, OnCalibrateSignal);
   if (sched_fifo) {
     std::string why;
     o << (ecu::RealTimeLoop::EnableSchedFifo(50, &why) ? std::string("SCHED_FIFO priority 50\n")
@@ -220,7 +220,9 @@ int CalibrateCommand::Impl::RunCan(std::ostream& o) {
   bool asked = false;
   TimeNs finished_at = 0;
   while (true) {
-    const TimeNs now = loop.WaitNext();
+    loop.WaitNext();
+    // The clock, not the deadline: after the prompt the loop catches up on missed deadlines.
+    const TimeNs now = ecu::MonotonicNs();
     cal.Tick(now);
     if (g_calibrate_stop && !cal.finished()) cal.Abort("interrupted (SIGINT / SIGTERM)");
     if (cal.state() == experiments::CalibratorState::kClaiming && now - loop.start_ns() > wait_for_ready) {
@@ -243,11 +245,13 @@ int CalibrateCommand::Impl::RunCan(std::ostream& o) {
       if (!go) {
         cal.Abort("the operator did not confirm (answer \"yes\", or pass --yes)");
       } else {
+        std::signal(SIGINT, OnCalibrateSignal);
+        std::signal(SIGTERM, OnCalibrateSignal);
         cal.Confirm(ecu::MonotonicNs());
       }
     }
     if (now >= next_status) {
-      next_status += kNsPerS;
+      next_status = now + kNsPerS;
       o << fmt::format("[{:6.1f} s] {}: angle {:+6.2f} set-point {:+4d} sent {}\n", ToSeconds(now - loop.start_ns()),
                        cal.phase(), cal.measured_deg(), cal.setpoint(), cal.commands_sent())
         << std::flush;
