@@ -54,7 +54,8 @@ void PrintResult(const experiments::CalibrationResult& r, std::ostream& out) {
                        "dead zone; calibrate unloaded, as the thesis did (docs/calibrate.md)\n",
                        r.fit.a, db, r.fit.r2);
   }
-  out << fmt::format("calibration took {:.1f} s\n", r.duration_s);
+  out << fmt::format("calibration took {:.1f} s ({} set-points measured again: their directions disagreed)\n",
+                     r.duration_s, r.rate_repeats);
 }
 
 }  // namespace

@@ -28,6 +28,8 @@ constexpr double kDeadBandFirst = 20.0;
 constexpr double kDeadBandStep = 4.0;
 constexpr double kDeadBandGiveUp = 120.0;
 constexpr double kImpulseResolution = 5.0;
+constexpr double kPairSpread = 0.10;  // left and right rates of a set-point: repeat beyond this
+constexpr int kMaxRepeats = 2;
 constexpr double kPositionMaxS = 15.0;
 constexpr double kPositionHoldS = 0.3;
 constexpr double kPositionGainPerDeg = 6.0;  // set-point units per degree of error above db
@@ -100,6 +102,8 @@ Calibrator::Calibrator(const CalibrationOptions& options, const ecu::SteeringEcu
   window_t_.reserve(4096);
   window_y_.reserve(4096);
   slopes_.reserve(4096);
+  reps_[0].reserve(kMaxRepeats + 1);
+  reps_[1].reserve(kMaxRepeats + 1);
   for (auto* v : {&result_.sine.t_s, &result_.sine.target_deg, &result_.sine.measured_deg, &result_.sine.setpoint}) {
     v->reserve(static_cast<std::size_t>(kSinePeriods / kSineFrequencyHz / ToSeconds(kControlPeriodNs)) + 16);
   }
@@ -245,6 +249,7 @@ void Calibrator::BeginMove(const Move& m, double t_s) {
   in_tolerance_since_s_ = -1.0;
   window_t_.clear();
   window_y_.clear();
+  pulse_commands_ = 0;
   if (m.kind == MoveKind::kSine) {
     control::SteeringControllerParams p = CalibratedController(result_);
     p.dead_time = false;
@@ -325,8 +330,13 @@ int Calibrator::StepMove(double t) {
         EndMove(false, t);
         return 0;
       }
-      // The pulse: whole control periods covering sf_duration_s.
-      return dt < move_.duration_s - 1e-9 ? static_cast<int>(std::lround(move_.sign * move_.setpoint)) : 0;
+      // The pulse: sf_duration_s as a count of commands (one per control period), so a late
+      // wake-up of this process does not lengthen or shorten it.
+      if (pulse_commands_ < std::max<long>(1, std::lround(move_.duration_s / ToSeconds(kControlPeriodNs)))) {
+        ++pulse_commands_;
+        return static_cast<int>(std::lround(move_.sign * move_.setpoint));
+      }
+      return 0;
     case MoveKind::kRate:
       if (against()) return 0;
       if ((angle_deg_ - options_.centre_deg) * move_.sign >= options_.window_deg) {
@@ -404,7 +414,18 @@ void Calibrator::EndMove(bool moved, double t_s) {
         p.rate_deg_s = std::fabs(*mid);
       }
     }
-    dir.points.push_back(p);
+    // Repeats of a set-point (PlanRates) replace its point by the median of its measurements.
+    auto& reps = reps_[done.sign > 0 ? 0 : 1];
+    if (p.rate_deg_s && reps.size() < reps.capacity()) reps.push_back(*p.rate_deg_s);
+    if (repeats_ == 0 || dir.points.empty()) {
+      dir.points.push_back(p);
+    } else if (!reps.empty()) {
+      std::vector<double>& m = slopes_;  // scratch, reserved
+      m.assign(reps.begin(), reps.end());
+      auto mid = m.begin() + static_cast<std::ptrdiff_t>(m.size() / 2);
+      std::nth_element(m.begin(), mid, m.end());
+      dir.points.back().rate_deg_s = m.size() % 2 == 1 ? *mid : 0.5 * (*mid + *std::max_element(m.begin(), mid));
+    }
   } else if (done.kind == MoveKind::kSine) {
     const auto& s2 = result_.sine;
     const auto lag = LagS(s2.t_s, s2.target_deg, s2.measured_deg, kSineMaxLagS);
@@ -531,6 +552,28 @@ void Calibrator::PlanImpulse() {
 
 void Calibrator::PlanRates() {
   const double t = result_.duration_s;
+  // A set-point whose two directions disagree by more than kPairSpread (or one gave no rate) is
+  // measured again, up to kMaxRepeats times: a host or bus hiccup moves one measurement, not the
+  // median of three. A truly asymmetric valve costs the repeats and keeps its asymmetry.
+  if (rate_sign_ > 0 && !rate_positioned_ && rate_index_ > 0 && !pair_checked_) {
+    const auto& l = result_.left.points.back().rate_deg_s;
+    const auto& r = result_.right.points.back().rate_deg_s;
+    const bool agree = l && r && std::fabs(*l - *r) <= kPairSpread * 0.5 * (*l + *r);
+    const bool none = !l && !r;  // below the dead band both ways: nothing to repeat
+    if (!agree && !none && repeats_ < kMaxRepeats) {
+      ++repeats_;
+      ++result_.rate_repeats;
+      --rate_index_;
+    } else {
+      pair_checked_ = true;
+    }
+  }
+  if (pair_checked_ && rate_sign_ > 0 && !rate_positioned_) {
+    repeats_ = 0;
+    reps_[0].clear();
+    reps_[1].clear();
+    pair_checked_ = false;
+  }
   if (rate_index_ >= options_.setpoints.size()) {
     for (int sign : {1, -1}) {
       auto& d = Dir(sign);
@@ -799,7 +842,8 @@ std::vector<std::string> WriteCalibrationReport(const CalibrationResult& r, cons
     md += fmt::format("| {:.0f} | {} | {} |\n", l ? l->setpoint : rt->setpoint, l ? Num(l->rate_deg_s, "{:.2f}") : "",
                       rt ? Num(rt->rate_deg_s, "{:.2f}") : "");
   }
-  md += fmt::format("\nCalibration time: {:.1f} s.\n\n", r.duration_s);
+  md += fmt::format("\nSet-points measured again (directions more than 10 % apart): {}. Calibration time: {:.1f} s.\n\n",
+                    r.rate_repeats, r.duration_s);
   for (const auto& p : written) {
     if (p.ends_with(".svg")) md += "![" + fs::path(p).filename().string() + "](" + fs::path(p).filename().string() + ")\n\n";
   }
@@ -829,6 +873,7 @@ std::vector<std::string> WriteCalibrationReport(const CalibrationResult& r, cons
   j["sf_impulse"] = r.sf_impulse;
   j["tau_dt_s"] = r.tau_dt_s ? nlohmann::json(*r.tau_dt_s) : nlohmann::json(nullptr);
   j["duration_s"] = r.duration_s;
+  j["rate_repeats"] = r.rate_repeats;
   j["settings"] = ControllerSettings(r);
   write(path("calibration.json"), j.dump(2) + "\n");
   return written;

@@ -18,7 +18,9 @@
 //   3 rates, per set-point and direction: from -start_deg (+start_deg) the set-point is stepped
 //     on; the steady rate is the median of the slopes (y[i + n/2] - y[i]) / (t[i + n/2] - t[i])
 //     of the n angle samples inside the window [-window_deg, +window_deg] (robust to a burst of
-//     late samples); the valve blocks at the window's end. max rate = the mean of
+//     late samples); the valve blocks at the window's end. A set-point whose directions differ
+//     by more than 10 % (or one gave no rate) is measured twice more; each direction's rate is
+//     the median of its measurements (a hiccup moves one, a real asymmetry stays). max rate = the mean of
 //     both directions' rates at the largest set-point.
 //     Fit (FitValveTransform, identify.h):  setpoint = a exp(b rate) on both directions pooled
 //     (the controller's transform is symmetric), and per direction (flow-gain asymmetry).
@@ -97,6 +99,7 @@ struct CalibrationResult {
   control::SteeringControllerParams controller;  ///< the config's, with the identified values
   CalibrationSeries sine;    ///< the dead-time loop's record
   CalibrationSeries all;     ///< every control step of the calibration (10 ms)
+  int rate_repeats = 0;      ///< set-points measured again (their directions disagreed)
   double duration_s = 0.0;
 };
 
@@ -181,7 +184,7 @@ class Calibrator {
   bool settled_ref_ = false;
   double settled_at_s_ = 0.0;
   double coast_ref_deg_ = 0.0;
-  double pulse_end_s_ = 0.0;
+  long pulse_commands_ = 0;
   int position_tries_ = 0;
   double in_tolerance_since_s_ = -1.0;
   // Search state per direction (index 0: extend, 1: retract)
@@ -194,6 +197,9 @@ class Calibrator {
   Search search_[2];
   int search_dir_ = 0;
   std::size_t rate_index_ = 0;
+  int repeats_ = 0;
+  bool pair_checked_ = false;
+  std::vector<double> reps_[2];
   int rate_sign_ = 1;
   bool rate_positioned_ = false;
   std::vector<double> window_t_, window_y_, slopes_;
