@@ -86,7 +86,7 @@ rows = [
   ("transform b", u["fit"]["b_per_deg_s"], v["b_per_deg_s"], 0.05 * v["b_per_deg_s"], "as a"),
   ("max rate", u["max_rate_deg_s"], vmax, 0.04 * vmax, "8 deg window at 50 deg/s = 16 samples: 4 %"),
   ("dead time", u["tau_dt_s"], dt["dead_time_s"], 0.05, "same rule in process; 5 control periods of host jitter"),
-  ("sf impulse", u["sf_impulse"], ip["sf_impulse"], 15.0, "a 60 ms pulse is 6 commands: +-1 command of jitter"),
+  ("sf impulse", u["sf_impulse"], ip["sf_impulse"], 15.0, "bisection to 5 units, 3 steps of it for host jitter"),
 ]
 bad = 0
 for name, m, ref, tol, why in rows:
