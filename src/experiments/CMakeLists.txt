@@ -12,3 +12,6 @@ ehsteer_add_tests(experiments_tests
           test/ledger_test.cc test/faults_test.cc test/tune_tracker_test.cc
           test/plant_step_test.cc
   LIBS ehsteer_experiments)
+# `ehsteer calibrate` (calibrate.h, docs/calibrate.md): the calibration node and its twin tests.
+target_sources(ehsteer_experiments PRIVATE calibrate.cc)
+target_sources(experiments_tests PRIVATE test/calibrate_test.cc)
