@@ -22,9 +22,18 @@ void EpsControllerParams::Validate() const {
   RequirePositive("eps.motor_continuous_torque_nm", continuous_torque_nm);
   RequireInRange("eps.motor_peak_torque_nm", peak_torque_nm, continuous_torque_nm, 100.0 * continuous_torque_nm);
   RequireInRange("eps.thermal_time_constant_s", thermal_time_constant_s, 0.1, 1e5);
+  RequireInRange("eps.predict_horizon_s", predict_horizon_s, 0.0, 2.0);
+  RequireInRange("eps.predict_filter_s", predict_filter_s, 0.001, 1.0);
+  RequireInRange("eps.predict_accel", predict_accel, 0.0, 2.0);
+  RequireInRange("eps.deadband_column_deg", deadband_column_deg, 0.0, 45.0);
+  direction.Validate("eps.direction");
 }
 
-EpsController::EpsController(const EpsControllerParams& params) : params_(params) {
+const char* ToString(EpsControllerKind kind) {
+  return kind == EpsControllerKind::kDelayAware ? "delay_aware" : "pid";
+}
+
+EpsController::EpsController(const EpsControllerParams& params) : params_(params), detector_(params.direction) {
   params_.Validate();
 }
 
@@ -33,6 +42,9 @@ void EpsController::Reset(double encoder_column_deg) {
   last_encoder_ = encoder_column_deg;
   rate_f_ = 0.0;
   primed_ = true;
+  target_rate_ = 0.0;
+  target_accel_ = 0.0;
+  detector_.Reset();
 }
 
 void EpsController::Heat(double torque_nm, double dt_s) {
@@ -57,8 +69,24 @@ EpsControllerOutputs EpsController::Step(const EpsControllerInputs& in, double d
     Heat(0.0, dt_s);  // released: the winding cools
     return out;
   }
-  if (!primed_) Reset(in.encoder_column_deg);
-  const double ref = p.column_per_wheel_deg * in.target_wheel_deg;
+  if (!primed_) {
+    Reset(in.encoder_column_deg);
+    last_target_ = in.target_wheel_deg;
+  }
+  double ref = p.column_per_wheel_deg * in.target_wheel_deg;
+  out.predicted_target_deg = in.target_wheel_deg;
+  if (p.kind == EpsControllerKind::kDelayAware) {
+    const double raw_rate = (in.target_wheel_deg - last_target_) / dt_s;
+    last_target_ = in.target_wheel_deg;
+    const double alpha = dt_s / (dt_s + p.predict_filter_s);
+    const double last_rate = target_rate_;
+    target_rate_ += alpha * (raw_rate - target_rate_);
+    target_accel_ += alpha * ((target_rate_ - last_rate) / dt_s - target_accel_);
+    const double h = p.predict_horizon_s;
+    out.predicted_target_deg = in.target_wheel_deg + h * target_rate_ + p.predict_accel * 0.5 * h * h * target_accel_;
+    const int dir = detector_.Update(in.target_wheel_deg, dt_s);
+    ref = p.column_per_wheel_deg * out.predicted_target_deg + dir * p.deadband_column_deg;
+  }
   const double e = ref - in.encoder_column_deg;
   const double raw_rate = (in.encoder_column_deg - last_encoder_) / dt_s;
   last_encoder_ = in.encoder_column_deg;

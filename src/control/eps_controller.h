@@ -15,10 +15,25 @@
 //   I += Ki e dt (clamped to +-I_lim), only while T_m is not saturated or e unwinds it
 // Thermal (I2t) protection of the motor: h' = ((T_m / T_cont)^2 - h) / tau_th; T_lim = T_peak
 // until h reaches 1, then T_cont until h falls back below 0.9.
+// kind = "delay_aware" (beyond the thesis; its remedy "an additional control algorithm that
+// considers the delay characteristics of the actuator", SYSTEM.md 4.3): the reference is built
+// from the target predicted over the module's delay, plus the orbitrol's dead band in the wanted
+// direction (the column must lead the metering rotor by it for oil to flow):
+//   r_f += dt / (dt + T_p) * ((target - target_last) / dt - r_f)          target rate
+//   a_f += dt / (dt + T_p) * ((r_f - r_f_last) / dt - a_f)                target acceleration
+//   target_p = target + H r_f + k_a H^2 / 2 a_f                          H = predict_horizon_s
+//   dir      = hysteresis direction of r_f (control/direction_detector.h)
+//   r        = ratio * target_p + dir * deadband_column_deg     (then the same PID as above)
+// kind = "pid" (the default) is the thesis's module unchanged.
 // Step is pure: no allocation, no I/O, no clock.
 #pragma once
 
+#include "control/direction_detector.h"
+
 namespace ehsteer::control {
+
+enum class EpsControllerKind { kPid, kDelayAware };
+const char* ToString(EpsControllerKind kind);
 
 struct EpsControllerParams {
   double column_per_wheel_deg = 12.0;     ///< steering ratio configured in the module
@@ -31,6 +46,13 @@ struct EpsControllerParams {
   double peak_torque_nm = 0.84;           ///< the motor's peak torque (current limit)
   double continuous_torque_nm = 0.52;     ///< the motor's continuous torque (thermal limit)
   double thermal_time_constant_s = 20.0;  ///< I2t model of the winding
+  EpsControllerKind kind = EpsControllerKind::kPid;
+  // kind = "delay_aware"
+  double predict_horizon_s = 0.42;        ///< H: the EPS's dead time behind its target (SYSTEM.md 5)
+  double predict_filter_s = 0.05;         ///< T_p: filter of the target's rate and acceleration
+  double predict_accel = 1.0;             ///< k_a: share of the acceleration term
+  double deadband_column_deg = 5.0;       ///< column lead in the wanted direction (orbitrol overlap)
+  DirectionDetectorParams direction;      ///< hysteresis of the wanted direction
 
   void Validate() const;
 };
@@ -44,6 +66,7 @@ struct EpsControllerInputs {
 struct EpsControllerOutputs {
   double motor_torque_nm = 0.0;     ///< torque command: Kt x the current reference
   double column_reference_deg = 0.0;
+  double predicted_target_deg = 0.0;  ///< delay_aware: the target one horizon ahead (else the target)
   double torque_limit_nm = 0.0;     ///< the limit in force (peak, or continuous after I2t)
   bool saturated = false;
 };
@@ -68,6 +91,11 @@ class EpsController {
   double heat_ = 0.0;
   bool folded_back_ = false;
   bool primed_ = false;
+  // delay_aware
+  double last_target_ = 0.0;
+  double target_rate_ = 0.0;
+  double target_accel_ = 0.0;
+  DirectionDetector detector_;
 };
 
 }  // namespace ehsteer::control

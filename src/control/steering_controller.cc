@@ -20,10 +20,18 @@ void SteeringControllerParams::Validate() const {
   RequireInRange("controller.low_pass_cutoff_hz", low_pass_cutoff_hz, 0.01, 1000.0);
   RequireInRange("controller.target_rate_filter_s", target_rate_filter_s, 0.0, 1.0);
   RequireNonNegative("controller.direction_deadband_deg_s", direction_deadband_deg_s);
+  direction_hysteresis.Validate("controller.direction");
+  RequireInRange("controller.smith_dead_time_s", smith_dead_time_s, 0.0, 1.0);
+  RequireInRange("controller.smith_spool_lag_s", smith_spool_lag_s, 0.0, 1.0);
+  RequireInRange("controller.smith_kp_per_s", smith_kp_per_s, 0.0, 100.0);
+  RequireInRange("controller.smith_ki_per_s2", smith_ki_per_s2, 0.0, 100.0);
+  RequireInRange("controller.smith_integral_limit_deg_s", smith_integral_limit_deg_s, 0.0, 50.0);
+  RequireInRange("controller.smith_feedforward", smith_feedforward, 0.0, 2.0);
+  RequireInRange("controller.smith_accel_feedforward", smith_accel_feedforward, 0.0, 2.0);
 }
 
 SteeringController::SteeringController(const SteeringControllerParams& params)
-    : params_(params), k_sp_(params.max_setpoint / params.max_rate_deg_s) {
+    : params_(params), k_sp_(params.max_setpoint / params.max_rate_deg_s), detector_(params.direction_hysteresis) {
   params_.Validate();
 }
 
@@ -33,10 +41,12 @@ void SteeringController::Reset() {
   direction_ = 0;
   sf_armed_ = false;
   sf_remaining_s_ = 0.0;
+  detector_.Reset();
 }
 
 SteeringControllerOutputs SteeringController::Step(const SteeringControllerInputs& in, double dt_s) {
   SteeringControllerOutputs out;
+  out.impulses = impulses_;
   if (!std::isfinite(in.target_deg) || !std::isfinite(in.measured_deg) || !(dt_s > 0.0)) {
     Reset();
     out.status = ControllerStatus::kNonFiniteInput;
@@ -88,8 +98,12 @@ SteeringControllerOutputs SteeringController::Step(const SteeringControllerInput
 
   if (p.static_friction) {
     int dir = 0;
-    if (target_rate_ > p.direction_deadband_deg_s) dir = 1;
-    if (target_rate_ < -p.direction_deadband_deg_s) dir = -1;
+    if (p.direction == DirectionDetection::kHysteresis) {
+      dir = detector_.Update(target_f_, dt_s);
+    } else {
+      if (target_rate_ > p.direction_deadband_deg_s) dir = 1;
+      if (target_rate_ < -p.direction_deadband_deg_s) dir = -1;
+    }
     if (dir != 0 && dir != direction_) {
       direction_ = dir;
       sf_armed_ = true;
@@ -98,6 +112,7 @@ SteeringControllerOutputs SteeringController::Step(const SteeringControllerInput
       sf_armed_ = false;
       sf_remaining_s_ = p.sf_duration_s;
       sf_direction_ = direction_;
+      ++impulses_;
     }
     if (sf_remaining_s_ > 0.0) {
       out.sp_static_friction = sf_direction_ * p.sf_impulse;
@@ -106,6 +121,7 @@ SteeringControllerOutputs SteeringController::Step(const SteeringControllerInput
   }
   out.error_deg = e;
   out.target_rate_deg_s = target_rate_;
+  out.impulses = impulses_;
   out.setpoint = Clamp(out.sp_dead_time + out.sp_proportional + out.sp_static_friction,
                        -p.max_setpoint, p.max_setpoint);
   out.status = ControllerStatus::kOk;

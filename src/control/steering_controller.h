@@ -15,12 +15,25 @@
 //   sp_sf    = +-I for d seconds when the target's direction of motion changes and |e| > e_th,
 //              in the wanted direction                        static-friction impulse
 //   setpoint = clamp(sp_dt + sp_db + sp_sf, -250, 250)
+// Direction of motion for sp_sf: direction = "thesis" (default, the thesis rule: the sign of the
+// filtered target rate outside +-direction_deadband_deg_s) or "hysteresis" (a position band
+// scaled to the target's noise, control/direction_detector.h: no re-arming on a noisy target).
+// The kind = "smith" keys (smith_*) belong to control/smith_controller.h; control/steering_law.h
+// selects the controller by `kind`. This controller ignores them.
 // Step is pure: no allocation, no I/O, no clock; non-finite inputs give 0 and a fault status.
 #pragma once
 
+#include <cstdint>
 #include <limits>
 
+#include "control/direction_detector.h"
+
 namespace ehsteer::control {
+
+/// Which steering controller the ECU runs (control/steering_law.h).
+enum class ControllerKind { kThesis, kSmith };
+/// How the static-friction impulse finds the wanted direction.
+enum class DirectionDetection { kThesis, kHysteresis };
 
 /// Where the optional 0.83 Hz low-pass acts (SYSTEM.md 6: the thesis names no signal).
 enum class LowPass { kOff, kTarget, kMeasured };
@@ -42,6 +55,18 @@ struct SteeringControllerParams {
   double low_pass_cutoff_hz = 0.83;
   double target_rate_filter_s = 0.03;     ///< time constant of the target differentiator
   double direction_deadband_deg_s = 0.05; ///< target rates below this have no direction
+  ControllerKind kind = ControllerKind::kThesis;
+  DirectionDetection direction = DirectionDetection::kThesis;
+  /// direction = "hysteresis": band max(min_band, noise_factor * noise), direction_detector.h
+  DirectionDetectorParams direction_hysteresis;
+  // kind = "smith" (control/smith_controller.h)
+  double smith_dead_time_s = 0.17;        ///< model transport delay, command to wheel motion
+  double smith_spool_lag_s = 0.03;        ///< model first-order lag of the rate behind the command
+  double smith_kp_per_s = 6.0;            ///< gain on the predicted error [(deg/s)/deg]
+  double smith_ki_per_s2 = 2.0;           ///< integral of the measured error [(deg/s)/(deg s)]
+  double smith_integral_limit_deg_s = 10.0;  ///< clamp of the integral's rate demand
+  double smith_feedforward = 1.0;         ///< k_ff: share of the target rate fed forward
+  double smith_accel_feedforward = 1.0;   ///< k_a: share of the target acceleration in the prediction
 
   void Validate() const;
 };
@@ -65,6 +90,8 @@ struct SteeringControllerOutputs {
   double sp_static_friction = 0.0;
   double error_deg = 0.0;
   double target_rate_deg_s = 0.0;
+  double predicted_deg = std::numeric_limits<double>::quiet_NaN();  ///< smith: wheel angle one dead time ahead
+  std::uint64_t impulses = 0;  ///< static-friction impulses fired since construction (not reset)
   ControllerStatus status = ControllerStatus::kDisengaged;
 };
 
@@ -87,6 +114,8 @@ class SteeringController {
   bool sf_armed_ = false;
   double sf_remaining_s_ = 0.0;
   int sf_direction_ = 0;
+  DirectionDetector detector_;
+  std::uint64_t impulses_ = 0;
 };
 
 }  // namespace ehsteer::control

@@ -48,7 +48,7 @@
 #include "can/j1939.h"
 #include "can/messages.h"
 #include "common/time.h"
-#include "control/steering_controller.h"
+#include "control/steering_law.h"
 #include "can/can_port.h"
 #include "ecu/network.h"
 
@@ -178,7 +178,7 @@ class SteeringEcu {
   can::AddressClaimer claim1_;
   can::AddressClaimer claim2_;
   bool started_ = false;
-  control::SteeringController controller_;
+  control::SteeringLaw controller_;
   SteeringEcuStatus status_;
   TimeNs next_control_ = 0;
   TimeNs last_control_ = -1;

@@ -239,6 +239,20 @@ class Registry {
           {"measured", control::LowPass::kMeasured}});
     Number("controller.low_pass_cutoff_hz", &k.low_pass_cutoff_hz, 0.01, 1000.0);
     Number("controller.target_rate_filter_s", &k.target_rate_filter_s, 0.0, 1.0);
+    // Beyond the thesis (docs/controllers.md): the controller's kind and its keys.
+    Enum("controller.kind", &k.kind, {{"thesis", control::ControllerKind::kThesis}, {"smith", control::ControllerKind::kSmith}});
+    Enum("controller.direction", &k.direction,
+         {{"thesis", control::DirectionDetection::kThesis}, {"hysteresis", control::DirectionDetection::kHysteresis}});
+    Number("controller.direction_min_band_deg", &k.direction_hysteresis.min_band_deg, 0.0, 10.0);
+    Number("controller.direction_noise_factor", &k.direction_hysteresis.noise_factor, 0.0, 100.0);
+    Number("controller.direction_noise_time_s", &k.direction_hysteresis.noise_time_s, 0.01, 100.0);
+    Number("controller.smith_dead_time_s", &k.smith_dead_time_s, 0.0, 1.0);
+    Number("controller.smith_spool_lag_s", &k.smith_spool_lag_s, 0.0, 1.0);
+    Number("controller.smith_kp_per_s", &k.smith_kp_per_s, 0.0, 100.0);
+    Number("controller.smith_ki_per_s2", &k.smith_ki_per_s2, 0.0, 100.0);
+    Number("controller.smith_integral_limit_deg_s", &k.smith_integral_limit_deg_s, 0.0, 50.0);
+    Number("controller.smith_feedforward", &k.smith_feedforward, 0.0, 2.0);
+    Number("controller.smith_accel_feedforward", &k.smith_accel_feedforward, 0.0, 2.0);
 
     Seconds("ecu.control_period_s", &c.ecu.control_period_ns, 0.01, 1.0);
     Seconds("ecu.target_timeout_s", &c.ecu.target_timeout_ns, 0.005, 10.0);
@@ -269,6 +283,15 @@ class Registry {
     Seconds("eps.control_period_s", &c.eps.control_period_ns, 0.0001, 0.1);
     Seconds("eps.latency_s", &c.eps.latency_ns, 0.0, 1.0);
     Seconds("eps.target_timeout_s", &c.eps.target_timeout_ns, 0.01, 10.0);
+    Enum("eps.controller_kind", &e.kind,
+         {{"pid", control::EpsControllerKind::kPid}, {"delay_aware", control::EpsControllerKind::kDelayAware}});
+    Number("eps.predict_horizon_s", &e.predict_horizon_s, 0.0, 2.0);
+    Number("eps.predict_filter_s", &e.predict_filter_s, 0.001, 1.0);
+    Number("eps.predict_accel", &e.predict_accel, 0.0, 2.0);
+    Number("eps.deadband_column_deg", &e.deadband_column_deg, 0.0, 45.0);
+    Number("eps.direction_min_band_deg", &e.direction.min_band_deg, 0.0, 10.0);
+    Number("eps.direction_noise_factor", &e.direction.noise_factor, 0.0, 100.0);
+    Number("eps.direction_noise_time_s", &e.direction.noise_time_s, 0.01, 100.0);
     auto& h = c.plant.hydrostatic;
     auto& mo = h.motor;
     // The module is configured for its motor and gears: these keys set the plant and the module.

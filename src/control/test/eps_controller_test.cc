@@ -97,3 +97,34 @@ TEST(EpsControllerTest, RejectsAPeakBelowTheContinuousTorqueNamingTheKey) {
 
 }  // namespace
 }  // namespace ehsteer::control
+
+namespace ehsteer::control {
+namespace {
+
+TEST(EpsDelayAwareTest, ReferenceIsThePredictedTargetPlusTheDeadBandInTheWantedDirection) {
+  EpsControllerParams p;
+  p.kind = EpsControllerKind::kDelayAware;
+  p.predict_accel = 0.0;
+  EpsController c(p);
+  const double dt = 0.001, rate = 4.0;
+  EpsControllerOutputs out;
+  for (int k = 0; k < 2000; ++k) {  // a 4 deg/s ramp: the rate filter has settled
+    out = c.Step({rate * k * dt, 0.0, true}, dt);
+  }
+  const double target = rate * 1999 * dt;
+  EXPECT_NEAR(out.predicted_target_deg, target + p.predict_horizon_s * rate, 1e-3);
+  EXPECT_NEAR(out.column_reference_deg,
+              p.column_per_wheel_deg * out.predicted_target_deg + p.deadband_column_deg, 1e-9);
+}
+
+TEST(EpsDelayAwareTest, ThePidKindIgnoresThePrediction) {
+  EpsControllerParams p;
+  EpsController c(p);
+  EpsControllerOutputs out;
+  for (int k = 0; k < 100; ++k) out = c.Step({0.004 * k, 0.0, true}, 0.001);
+  EXPECT_DOUBLE_EQ(out.column_reference_deg, p.column_per_wheel_deg * 0.004 * 99);
+  EXPECT_DOUBLE_EQ(out.predicted_target_deg, 0.004 * 99);
+}
+
+}  // namespace
+}  // namespace ehsteer::control
