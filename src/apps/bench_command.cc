@@ -5,6 +5,7 @@
 
 #include "can/messages.h"
 #include "can/virtual_bus.h"
+#include "control/smith_controller.h"
 #include "control/steering_controller.h"
 #include "sim/hil_simulation.h"
 
@@ -13,8 +14,9 @@ namespace ehsteer::apps {
 namespace {
 using Clock = std::chrono::steady_clock;
 
-double ControllerStepNs() {
-  control::SteeringController c{control::SteeringControllerParams{}};
+template <typename Controller = control::SteeringController>
+double ControllerStepNs(const control::SteeringControllerParams& params = {}) {
+  Controller c{params};
   constexpr int kSteps = 2'000'000;
   double sink = 0.0;
   const auto t0 = Clock::now();
@@ -106,6 +108,9 @@ nlohmann::json RunBenchmarks(double simulated_s, double field_s) {
   j["wall_s"] = r.wall_time_s;
   j["plant_step_s"] = c.plant_step_s;
   j["controller_step_ns"] = ControllerStepNs();
+  control::SteeringControllerParams smith;  // issue 12: the Smith predictor (docs/controllers.md)
+  smith.kind = control::ControllerKind::kSmith;
+  j["smith_step_ns"] = ControllerStepNs<control::SmithController>(smith);
   j["codec_messages_per_s"] = CodecRoundTripsPerS();
   j["virtual_bus_frames_per_s"] = VirtualBusFramesPerS();
   if (field_s > 0.0) {

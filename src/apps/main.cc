@@ -3,6 +3,7 @@
 //               [--log-epoch UNIX_S]
 //   ehsteer reproduce [--out DIR] [--scenarios DIR]
 //   ehsteer compare A.toml B.toml... [--set key=value]... [--out DIR]
+//   ehsteer compare --beyond [--scenarios-root DIR] [--set key=value]... [--out DIR]
 //   ehsteer identify valve --flow-lpm F [--load-n N] [--out DIR] [--scenario FILE]
 //   ehsteer identify deadtime [--method first-motion|sine-lag] [--scenario FILE] [--set key=value]...
 //   ehsteer tune-tracker [--scenario FILE] [--set key=value]... [--omega LIST] [--zeta LIST] [--json]
@@ -34,6 +35,7 @@
 #include "experiments/faults.h"
 #include "experiments/identify.h"
 #include "experiments/plot.h"
+#include "experiments/beyond.h"
 #include "experiments/reproduce.h"
 #include "experiments/runner.h"
 #include "experiments/scenario.h"
@@ -190,6 +192,8 @@ int main(int argc, char** argv) {
   auto* rep = app.add_subcommand("reproduce", "run every thesis scenario, print a table, write a report");
   rep->add_option("--out", rep_out, "output folder (default: out/reproduce)");
   rep->add_option("--scenarios", rep_dir, "scenario folder (default: scenarios/thesis)");
+  bool rep_no_beyond = false;
+  rep->add_flag("--no-beyond", rep_no_beyond, "skip the \"beyond the thesis\" section (thesis vs new controllers)");
 
   auto* ident = app.add_subcommand("identify", "identify the valve transform or the dead time");
   ident->require_subcommand(1);
@@ -258,9 +262,13 @@ int main(int argc, char** argv) {
   std::vector<std::string> compare_files;
   std::string compare_out = "out/compare";
   auto* compare = app.add_subcommand("compare", "run scenarios side by side: RMS table, bar chart, overhead view");
+  bool compare_beyond = false;
+  std::string compare_root = "scenarios";
   compare->add_option("scenarios", compare_files, "two or more scenario files (e.g. the -eps and -ehpv of a test)")
-      ->required()
       ->check(CLI::ExistingFile);
+  compare->add_flag("--beyond", compare_beyond,
+                    "the issue-12 table: thesis controllers versus the new ones (scenarios/thesis vs scenarios/beyond)");
+  compare->add_option("--scenarios-root", compare_root, "with --beyond: the folder holding thesis/ and beyond/ (default scenarios)");
   compare->add_option("--set", sets, "key=value applied to every scenario (repeatable)");
   compare->add_option("--out", compare_out, "output folder (default out/compare)");
 
@@ -303,11 +311,18 @@ int main(int argc, char** argv) {
       ReproduceOptions ro;
       ro.out_dir = rep_out;
       ro.scenario_dir = rep_dir;
+      ro.beyond = !rep_no_beyond;
       return Reproduce(ro, std::cout) == 0 ? 0 : 1;
     }
     if (*iv) return CmdIdentifyValve(flow, load_n, file, sets, out, json);
     if (*golden) return RunGolden(golden_source, golden_regenerate, std::cout) == 0 ? 0 : 1;
+    if (*compare && compare_beyond) {
+      if (!compare_files.empty()) throw ConfigError("compare --beyond takes no scenario files (it runs its own pairs)");
+      CompareBeyond(compare_root, sets, compare_out, std::cout);
+      return 0;
+    }
     if (*compare) {
+      if (compare_files.size() < 2) throw ConfigError("compare: give at least two scenarios (or --beyond)");
       std::vector<Scenario> scs;
       for (const auto& f : compare_files) scs.push_back(LoadWithSettings(f, sets));
       CompareScenarios(scs, compare_out, std::cout);
@@ -418,6 +433,7 @@ int main(int argc, char** argv) {
         std::cout << fmt::format("realtime_factor     {:.0f}  (target >= 2000; {} s simulated in {:.3f} s)\n",
                                  j["realtime_factor"].get<double>(), bench_s, j["wall_s"].get<double>());
         std::cout << fmt::format("controller_step_ns  {:.1f}  (target <= 200)\n", j["controller_step_ns"].get<double>());
+        std::cout << fmt::format("smith_step_ns       {:.1f}  (Smith predictor, issue 12)\n", j["smith_step_ns"].get<double>());
         std::cout << fmt::format("codec_messages_per_s      {:.3g}\n", j["codec_messages_per_s"].get<double>());
         std::cout << fmt::format("virtual_bus_frames_per_s  {:.3g}\n", j["virtual_bus_frames_per_s"].get<double>());
         if (j.contains("field_realtime_factor")) {

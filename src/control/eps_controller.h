@@ -48,10 +48,10 @@ struct EpsControllerParams {
   double thermal_time_constant_s = 20.0;  ///< I2t model of the winding
   EpsControllerKind kind = EpsControllerKind::kPid;
   // kind = "delay_aware"
-  double predict_horizon_s = 0.42;        ///< H: the EPS's dead time behind its target (SYSTEM.md 5)
+XX
   double predict_filter_s = 0.05;         ///< T_p: filter of the target's rate and acceleration
   double predict_accel = 1.0;             ///< k_a: share of the acceleration term
-  double deadband_column_deg = 5.0;       ///< column lead in the wanted direction (orbitrol overlap)
+  double deadband_column_deg = 0.0;       ///< column lead in the wanted direction (off: it did not help)
   DirectionDetectorParams direction;      ///< hysteresis of the wanted direction
 
   void Validate() const;

@@ -60,9 +60,9 @@ struct SteeringControllerParams {
   /// direction = "hysteresis": band max(min_band, noise_factor * noise), direction_detector.h
   DirectionDetectorParams direction_hysteresis;
   // kind = "smith" (control/smith_controller.h)
-  double smith_dead_time_s = 0.17;        ///< model transport delay, command to wheel motion
+  double smith_dead_time_s = 0.15;        ///< model transport delay, command to wheel motion
   double smith_spool_lag_s = 0.03;        ///< model first-order lag of the rate behind the command
-  double smith_kp_per_s = 6.0;            ///< gain on the predicted error [(deg/s)/deg]
+  double smith_kp_per_s = 12.0;           ///< gain on the predicted error [(deg/s)/deg]
   double smith_ki_per_s2 = 2.0;           ///< integral of the measured error [(deg/s)/(deg s)]
   double smith_integral_limit_deg_s = 10.0;  ///< clamp of the integral's rate demand
   double smith_feedforward = 1.0;         ///< k_ff: share of the target rate fed forward

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "common/error.h"
+#include "experiments/beyond.h"
 #include "experiments/identify.h"
 #include "experiments/ledger.h"
 #include "experiments/plot.h"
@@ -167,6 +168,21 @@ std::string DeadTimesForReport(const std::vector<Scenario>& scenarios) {
   return notes;
 }
 
+// The "beyond the thesis" section (issue 12): thesis controllers against the new ones, from
+// <scenario_dir>/../beyond; no section when that folder does not exist.
+void AddBeyondSection(const ReproduceOptions& opt, std::vector<ReportEntry>& entries, std::ostream& table) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::absolute(fs::path(opt.scenario_dir)).lexically_normal().parent_path();
+  if (!opt.beyond || !fs::is_directory(root / "beyond")) return;
+  if (opt.progress) std::cerr << "beyond the thesis: thesis controllers versus the new ones ...\n";
+  try {
+    const auto res = CompareBeyond(root.string(), {}, opt.out_dir, table);
+    entries.push_back(BeyondReportEntry(res));
+  } catch (const std::exception& ex) {
+    table << "beyond the thesis: not run: " << ex.what() << "\n";
+  }
+}
+
 }  // namespace
 
 int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
@@ -255,6 +271,8 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
     entries.push_back(dead);
     table << "tau_DT by both identifications:\n" << dead.notes;
   }
+
+  AddBeyondSection(opt, entries, table);
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::string report = (fs::path(opt.out_dir) / "index.html").string();

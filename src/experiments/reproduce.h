@@ -15,6 +15,9 @@ struct ReproduceOptions {
   std::string scenario_dir = "scenarios/thesis";
   std::string out_dir = "out/reproduce";
   bool progress = true;  ///< progress lines on stderr
+  /// The "beyond the thesis" section (experiments/beyond.h): the thesis scenarios against their
+  /// copies in <scenario_dir>/../beyond, when that folder exists.
+  bool beyond = true;
 };
 
 /// Returns the number of scenarios that failed (0 = all ran). Throws ConfigError when the

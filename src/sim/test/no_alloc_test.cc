@@ -7,6 +7,8 @@
 
 #include "common/test/counting_allocator.h"
 
+#include "control/eps_controller.h"
+#include "control/smith_controller.h"
 #include "control/steering_controller.h"
 #include "plant/steering_plant.h"
 #include "sim/hil_simulation.h"
@@ -19,6 +21,30 @@ TEST(NoAllocationTest, ControllerStepAllocatesNothing) {
   control::SteeringController c{control::SteeringControllerParams{}};
   const long before = testing::AllocationCount();
   for (int i = 0; i < 10000; ++i) c.Step({std::sin(i * 1e-2), 0.0, true}, 0.01);
+  EXPECT_EQ(testing::AllocationCount(), before);
+}
+
+TEST(NoAllocationTest, SmithControllerStepAllocatesNothing) {
+  control::SteeringControllerParams p;
+  p.kind = control::ControllerKind::kSmith;
+  control::SmithController c{p};
+  control::SteeringControllerParams h;
+  h.direction = control::DirectionDetection::kHysteresis;
+  control::SteeringController t{h};
+  const long before = testing::AllocationCount();
+  for (int i = 0; i < 10000; ++i) {
+    c.Step({5.0 * std::sin(i * 1e-2), 0.0, true}, 0.01);
+    t.Step({5.0 * std::sin(i * 1e-2), 0.0, true}, 0.01);
+  }
+  EXPECT_EQ(testing::AllocationCount(), before);
+}
+
+TEST(NoAllocationTest, DelayAwareEpsControllerStepAllocatesNothing) {
+  control::EpsControllerParams p;
+  p.kind = control::EpsControllerKind::kDelayAware;
+  control::EpsController c{p};
+  const long before = testing::AllocationCount();
+  for (int i = 0; i < 10000; ++i) c.Step({5.0 * std::sin(i * 1e-3), 0.0, true}, 0.001);
   EXPECT_EQ(testing::AllocationCount(), before);
 }
 
