@@ -48,7 +48,7 @@ struct EpsControllerParams {
   double thermal_time_constant_s = 20.0;  ///< I2t model of the winding
   EpsControllerKind kind = EpsControllerKind::kPid;
   // kind = "delay_aware"
-XX
+  double predict_horizon_s = 0.6;         ///< H: the EPS's 0.42 s dead time plus its loop's lag (docs/controllers.md)
   double predict_filter_s = 0.05;         ///< T_p: filter of the target's rate and acceleration
   double predict_accel = 1.0;             ///< k_a: share of the acceleration term
   double deadband_column_deg = 0.0;       ///< column lead in the wanted direction (off: it did not help)
