@@ -18,6 +18,12 @@ constexpr TimeNs kNodeTickNs = kNsPerMs;  // as the closed loop services its nod
 
 std::string Fmt(double v) { return std::isfinite(v) ? fmt::format("{:.3g}", v) : std::string("-"); }
 
+// "mean +- sd unit", or "value unit" for a single run (no spread).
+std::string WithSpread(double v, double sd, const std::string& unit) {
+  if (!std::isfinite(sd)) return fmt::format("{} {}", Fmt(v), unit);
+  return fmt::format("{} +- {:.2g} {}", Fmt(v), sd, unit);
+}
+
 }  // namespace
 
 std::vector<BeyondRow> BeyondRows() {
@@ -109,15 +115,14 @@ BeyondResult CompareBeyond(const std::string& root, const std::vector<std::strin
   }
 
   out << "Beyond the thesis (same twin, scenarios, seeds; mean +- standard deviation of the repetitions):\n";
-  out << fmt::format("{:<48} {:>16} {:>16} {:>10}  {}\n", "row", "thesis", "new", "target", "");
+  out << fmt::format("{:<48} {:>20} {:>20} {:>12}  {}\n", "row", "thesis", "new", "target", "");
   for (const auto& r : res.rows) {
     if (!r.error.empty()) {
       out << fmt::format("{:<48} FAILED: {}  NOT MET\n", r.what, r.error);
       continue;
     }
-    out << fmt::format("{:<48} {:>16} {:>16} {:>10}  {}\n", r.what,
-                       fmt::format("{} +- {} {}", Fmt(r.thesis), Fmt(r.thesis_sd), r.unit),
-                       fmt::format("{} +- {} {}", Fmt(r.beyond), Fmt(r.beyond_sd), r.unit),
+    out << fmt::format("{:<48} {:>20} {:>20} {:>12}  {}\n", r.what, WithSpread(r.thesis, r.thesis_sd, r.unit),
+                       WithSpread(r.beyond, r.beyond_sd, r.unit),
                        fmt::format("<= {} {}", Fmt(r.target), r.unit), r.met ? "met" : "NOT MET");
   }
   out << fmt::format("static-friction impulses on the Test 2 line (first repetition): thesis rule {}, "
@@ -166,9 +171,9 @@ ReportEntry BeyondReportEntry(const BeyondResult& res) {
       e.notes += fmt::format("{}: FAILED ({}) - NOT MET\n", r.what, r.error);
       continue;
     }
-    e.notes += fmt::format("{}: thesis {} +- {} {}, new {} +- {} {}, target <= {} {}: {}\n", r.what, Fmt(r.thesis),
-                           Fmt(r.thesis_sd), r.unit, Fmt(r.beyond), Fmt(r.beyond_sd), r.unit, Fmt(r.target), r.unit,
-                           r.met ? "met" : "NOT MET");
+    e.notes += fmt::format("{}: thesis {}, new {}, target <= {} {}: {}\n", r.what,
+                           WithSpread(r.thesis, r.thesis_sd, r.unit), WithSpread(r.beyond, r.beyond_sd, r.unit),
+                           Fmt(r.target), r.unit, r.met ? "met" : "NOT MET");
   }
   e.notes += fmt::format("static-friction impulses on the Test 2 line (first repetition): thesis rule {}, "
                          "hysteresis {}, smith {}\n",
