@@ -9,5 +9,5 @@ target_link_libraries(ehsteer_experiments PUBLIC ehsteer_sim nlohmann_json::nloh
 ehsteer_add_tests(experiments_tests
   SOURCES test/metrics_test.cc test/plot_test.cc test/report_test.cc test/scenario_test.cc
           test/calibration_test.cc test/field_scenario_test.cc test/golden_test.cc
-          test/ledger_test.cc test/faults_test.cc test/tune_tracker_test.cc
+          test/ledger_test.cc test/faults_test.cc test/tune_tracker_test.cc test/beyond_test.cc
   LIBS ehsteer_experiments)
