@@ -14,6 +14,7 @@ const char* ToString(TrackingLaw law) {
     case TrackingLaw::kChainedForm: return "chained_form";
     case TrackingLaw::kPurePursuit: return "pure_pursuit";
     case TrackingLaw::kStanley: return "stanley";
+    case TrackingLaw::kDelayCompensated: return "delay_compensated";
   }
   return "?";
 }
@@ -44,6 +45,8 @@ void PathTrackerConfig::Validate() const {
   RequireInRange("tracker.max_steer_deg", max_steer_deg, 1.0, 60.0);
   RequireInRange("tracker.gnss_timeout_s", ToSeconds(gnss_timeout_ns), 0.05, 10.0);
   RequireInRange("tracker.end_margin_m", end_margin_m, 0.0, 100.0);
+  RequireInRange("tracker.prediction_s", prediction_s, -1.0, 3.0);
+  RequireInRange("tracker.max_bandwidth_rad_s", max_bandwidth_rad_per_s, 0.0, 100.0);
 }
 
 namespace {
@@ -56,6 +59,13 @@ PathTrackerConfig WithTractor(PathTrackerConfig c) {
   c.stanley.max_steer_rad = max_rad;
   return c;
 }
+guidance::DelayCompensatedParams DelayParams(const PathTrackerConfig& c) {
+  guidance::DelayCompensatedParams p;
+  p.chained = c.chained_form;
+  p.prediction_s = c.prediction_s < 0.0 ? 0.0 : c.prediction_s;
+  p.max_bandwidth_rad_per_s = c.max_bandwidth_rad_per_s;
+  return p;
+}
 }  // namespace
 
 PathTrackerNode::PathTrackerNode(const PathTrackerConfig& config, const guidance::Path& path,
@@ -67,8 +77,13 @@ PathTrackerNode::PathTrackerNode(const PathTrackerConfig& config, const guidance
       claim_(config.name, config.address, channel1),
       chained_(config_.chained_form),
       pursuit_(config_.pure_pursuit),
-      stanley_(config_.stanley) {
+      stanley_(config_.stanley),
+      delay_comp_(DelayParams(config_)) {
   if (path_.empty()) throw ConfigError("path: the path tracker needs a non-empty path");
+  if (config_.law == TrackingLaw::kDelayCompensated && config_.prediction_s < 0.0) {
+    ThrowConfigError("tracker.prediction_s", "-1 (auto)",
+                     "auto must be resolved to the steering loop's delay (sim::TrackerConfigFor) before the tracker starts");
+  }
 }
 
 void PathTrackerNode::Tick(TimeNs now) {
@@ -172,6 +187,9 @@ void PathTrackerNode::Update() {
       out = stanley_.Step({front.lateral_m, front.heading_error_rad, speed_mps_});
       break;
     }
+    case TrackingLaw::kDelayCompensated:
+      out = delay_comp_.Step(path_, {rx, ry, yaw_rad_}, speed_mps_, ToSeconds(position_time_), proj.point.s_m).out;
+      break;
   }
   status_.law_status = out.status;
   target_rad_ = out.steer_rad;

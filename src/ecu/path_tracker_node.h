@@ -7,7 +7,9 @@
 //   1. antenna (lat, lon) -> local ENU (LocalFrame), rear-axle centre = antenna - antenna_forward
 //      along the heading (no roll: the antenna's height does not move it sideways);
 //   2. projection on the path near the previous abscissa (Path::Project, hinted);
-//   3. chained form (SYSTEM.md 9) / pure pursuit (goal at s + lookahead) / Stanley (front axle);
+//   3. chained form (SYSTEM.md 9) / pure pursuit (goal at s + lookahead) / Stanley (front axle) /
+//      delay-compensated chained form (the pose predicted over the steering loop's delay from
+//      the commands already sent, speed-scheduled gains: guidance/delay_compensated.h);
 //   4. the steer angle is held and sent until the next position.
 // Stale inputs (no position or heading for gnss_timeout) switch auto-steer off (Target Angle
 // mode 0x00; Guidance System Command "not intended for steering"): the ECU then blocks the valve.
@@ -30,13 +32,14 @@
 #include "ecu/network.h"
 #include "ecu/steering_ecu.h"
 #include "guidance/chained_form.h"
+#include "guidance/delay_compensated.h"
 #include "guidance/geometric_trackers.h"
 #include "guidance/path.h"
 #include "vehicle/geodetic.h"
 
 namespace ehsteer::ecu {
 
-enum class TrackingLaw { kChainedForm, kPurePursuit, kStanley };
+enum class TrackingLaw { kChainedForm, kPurePursuit, kStanley, kDelayCompensated };
 const char* ToString(TrackingLaw law);
 
 enum class TrackerFault { kNone, kGnssRejected, kNonFiniteState };
@@ -47,6 +50,10 @@ struct PathTrackerConfig {
   guidance::ChainedFormParams chained_form;
   guidance::PurePursuitParams pure_pursuit;
   guidance::StanleyParams stanley;
+  /// delay_compensated law (guidance/delay_compensated.h): its Kp, Kd are chained_form's.
+  /// prediction_s < 0: "auto", the steering loop's tau_DT (resolved by sim::TrackerConfigFor).
+  double prediction_s = -1.0;
+  double max_bandwidth_rad_per_s = 0.0;
   double wheelbase_m = 2.2;         ///< of the tractor (the laws' own wheelbases are set from it)
   double antenna_forward_m = 1.0;   ///< antenna ahead of the rear-axle centre (mounting survey)
   double antenna_height_m = 2.6;
@@ -100,6 +107,7 @@ class PathTrackerNode {
   guidance::ChainedFormTracker chained_;
   guidance::PurePursuitTracker pursuit_;
   guidance::StanleyTracker stanley_;
+  guidance::DelayCompensatedTracker delay_comp_;
   bool started_ = false;
   bool have_position_ = false, have_heading_ = false;
   TimeNs position_time_ = 0, heading_time_ = 0;

@@ -417,7 +417,8 @@ class Registry {
     Enum("tracker.law", &tk.law,
          {{"chained_form", ecu::TrackingLaw::kChainedForm},
           {"pure_pursuit", ecu::TrackingLaw::kPurePursuit},
-          {"stanley", ecu::TrackingLaw::kStanley}});
+          {"stanley", ecu::TrackingLaw::kStanley},
+          {"delay_compensated", ecu::TrackingLaw::kDelayCompensated}});
     Number("tracker.kp_per_m2", &tk.chained_form.kp_per_m2, 0.0, 100.0);
     Number("tracker.kd_per_m", &tk.chained_form.kd_per_m, 0.0, 100.0);
     Number("tracker.lookahead_m", &tk.pure_pursuit.lookahead_m, 0.1, 100.0);
@@ -428,6 +429,8 @@ class Registry {
          {{"target_angle", ecu::CommandSource::kTargetAngle}, {"guidance", ecu::CommandSource::kGuidance}});
     Seconds("tracker.gnss_timeout_s", &tk.gnss_timeout_ns, 0.01, 10.0);
     Number("tracker.end_margin_m", &tk.end_margin_m, 0.0, 100.0);
+    Number("tracker.prediction_s", &tk.prediction_s, -1.0, 3.0);
+    Number("tracker.max_bandwidth_rad_s", &tk.max_bandwidth_rad_per_s, 0.0, 100.0);
     Integer("repetitions", &s_.repetitions, 1, 100);
   }
 

@@ -26,6 +26,10 @@ ChainedFormTracker::ChainedFormTracker(const ChainedFormParams& params) : params
 }
 
 TrackerOutputs ChainedFormTracker::Step(const ChainedFormInputs& in) const {
+  return Step(in, params_.kp_per_m2, params_.kd_per_m);
+}
+
+TrackerOutputs ChainedFormTracker::Step(const ChainedFormInputs& in, double kp_per_m2, double kd_per_m) const {
   TrackerOutputs out;
   const double y = in.lateral_m;
   const double th = in.heading_error_rad;
@@ -42,7 +46,7 @@ TrackerOutputs ChainedFormTracker::Step(const ChainedFormInputs& in) const {
     return out;
   }
   const double tan_th = std::tan(th);
-  const double u = dc * y * tan_th - params_.kd_per_m * a * tan_th - params_.kp_per_m2 * y +
+  const double u = dc * y * tan_th - kd_per_m * a * tan_th - kp_per_m2 * y +
                    c * a * tan_th * tan_th;
   const double bracket = cos_th * cos_th * cos_th / (a * a) * u + c * cos_th / a;
   const double delta = std::atan(params_.wheelbase_m * bracket);

@@ -44,6 +44,8 @@ class ChainedFormTracker {
  public:
   explicit ChainedFormTracker(const ChainedFormParams& params);
   TrackerOutputs Step(const ChainedFormInputs& in) const;
+  /// The same law with gains kp, kd in place of the params' (speed-scheduled gains).
+  TrackerOutputs Step(const ChainedFormInputs& in, double kp_per_m2, double kd_per_m) const;
   const ChainedFormParams& params() const { return params_; }
 
  private:

@@ -395,6 +395,14 @@ ecu::PathTrackerConfig TrackerConfigFor(const SimConfig& config) {
   tc.antenna_forward_m = config.field.tractor.antenna_forward_m;
   tc.antenna_height_m = config.field.tractor.antenna_height_m;
   tc.ecu_address = config.ecu.address;
+  // delay_compensated with tracker.prediction_s "auto" (-1): the steering loop's tau_DT.
+  if (tc.law == ecu::TrackingLaw::kDelayCompensated && tc.prediction_s < 0.0) {
+    if (config.system != SteeringSystem::kEhpv) {
+      ThrowConfigError("tracker.prediction_s", "-1 (auto)",
+                       "auto is the EHPV controller's tau_DT; for the EPS give its loop lag in seconds");
+    }
+    tc.prediction_s = config.ecu.controller.tau_dt_s;
+  }
   return tc;
 }
 
