@@ -1,4 +1,4 @@
-add_executable(ehsteer main.cc bench_command.cc)
+add_executable(ehsteer main.cc bench_command.cc sweep_command.cc)
 target_link_libraries(ehsteer PRIVATE ehsteer_experiments CLI11::CLI11)
 target_include_directories(ehsteer PRIVATE ${PROJECT_SOURCE_DIR}/src)
 

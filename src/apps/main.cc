@@ -7,6 +7,7 @@
 //   ehsteer identify deadtime [--method first-motion|sine-lag] [--scenario FILE] [--set key=value]...
 //   ehsteer tune-tracker [--scenario FILE] [--set key=value]... [--omega LIST] [--zeta LIST] [--json]
 //   ehsteer keys [FILE]
+//   ehsteer sweep SCENARIO --grid key=v1,v2,... [--grid ...] [--jobs N] [--shard i/n] [--out DIR]  (sweep_command.h)
 //   ehsteer bench [--json] [--seconds S] [--field-seconds S]
 //   ehsteer golden [--regenerate] [--source-dir DIR]
 //   ehsteer faults [--json] [--case ID]... [--list]
@@ -27,6 +28,7 @@
 
 #include "apps/bench_command.h"
 #include "apps/process_commands.h"
+#include "apps/sweep_command.h"
 #include "apps/can_commands.h"
 #include "apps/vt_commands.h"
 #include "common/error.h"
@@ -287,6 +289,7 @@ int main(int argc, char** argv) {
 
   ehsteer::apps::CanCommands can_commands(app);
   ehsteer::apps::VtCommands vt_commands(app);
+  ehsteer::apps::SweepCommand sweep_command(app);
 
   try {
     app.parse(argc, argv);
@@ -299,6 +302,7 @@ int main(int argc, char** argv) {
     if (*run) return CmdRun(file, sets, out, json, can_log, pcap, log_epoch_s);
     if (can_commands.Selected()) return can_commands.Run(std::cout);
     if (vt_commands.Selected()) return vt_commands.Run(std::cout);
+    if (sweep_command.Selected()) return sweep_command.Run(std::cout, std::cerr);
     if (*rep) {
       ReproduceOptions ro;
       ro.out_dir = rep_out;

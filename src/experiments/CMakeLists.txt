@@ -2,12 +2,12 @@
 # (identify), so the fuzz harness of the loader links the whole of it.
 add_library(ehsteer_experiments STATIC
   metrics.cc plot.cc report.cc scenario.cc identify.cc runner.cc reproduce.cc golden.cc
-  key_sources.cc ledger.cc faults.cc tune_tracker.cc)
+  key_sources.cc ledger.cc faults.cc tune_tracker.cc sweep.cc)
 target_link_libraries(ehsteer_experiments PUBLIC ehsteer_sim nlohmann_json::nlohmann_json
                       PRIVATE PkgConfig::TOMLPP)
 
 ehsteer_add_tests(experiments_tests
   SOURCES test/metrics_test.cc test/plot_test.cc test/report_test.cc test/scenario_test.cc
           test/calibration_test.cc test/field_scenario_test.cc test/golden_test.cc
-          test/ledger_test.cc test/faults_test.cc test/tune_tracker_test.cc
+          test/ledger_test.cc test/faults_test.cc test/tune_tracker_test.cc test/sweep_test.cc
   LIBS ehsteer_experiments)
