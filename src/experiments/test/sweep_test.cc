@@ -127,7 +127,9 @@ TEST(SweepTest, ASmallRealSweepWritesOneRowPerRunWithItsMetrics) {
   int lines = 0;
   while (std::getline(f, line)) {
     ++lines;
-    if (lines == 2) EXPECT_EQ(line.rfind("1,6,true,0.3,", 0), 0u) << line;
+    if (lines == 2) {
+      EXPECT_EQ(line.rfind("1,6,true,0.3,", 0), 0u) << line;
+    }
   }
   EXPECT_EQ(lines, 4);
   // A shard runs its part only, into its own CSV.
