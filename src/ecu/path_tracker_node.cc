@@ -47,6 +47,7 @@ void PathTrackerConfig::Validate() const {
   RequireInRange("tracker.end_margin_m", end_margin_m, 0.0, 100.0);
   RequireInRange("tracker.prediction_s", prediction_s, -1.0, 3.0);
   RequireInRange("tracker.max_bandwidth_rad_s", max_bandwidth_rad_per_s, 0.0, 100.0);
+  if (crab_window_s != 0.0) RequireInRange("tracker.crab_window_s", crab_window_s, 0.1, 5.0);
 }
 
 namespace {
@@ -80,6 +81,7 @@ PathTrackerNode::PathTrackerNode(const PathTrackerConfig& config, const guidance
       stanley_(config_.stanley),
       delay_comp_(DelayParams(config_)) {
   if (path_.empty()) throw ConfigError("path: the path tracker needs a non-empty path");
+  if (config_.law == TrackingLaw::kDelayCompensated && config_.crab_window_s > 0.0) crab_.emplace(config_.crab_window_s);
   if (config_.law == TrackingLaw::kDelayCompensated && config_.prediction_s < 0.0) {
     ThrowConfigError("tracker.prediction_s", "-1 (auto)",
                      "auto must be resolved to the steering loop's delay (sim::TrackerConfigFor) before the tracker starts");
@@ -187,9 +189,16 @@ void PathTrackerNode::Update() {
       out = stanley_.Step({front.lateral_m, front.heading_error_rad, speed_mps_});
       break;
     }
-    case TrackingLaw::kDelayCompensated:
-      out = delay_comp_.Step(path_, {rx, ry, yaw_rad_}, speed_mps_, ToSeconds(position_time_), proj.point.s_m).out;
+    case TrackingLaw::kDelayCompensated: {
+      // With the crab estimate the law steers the course pose (yaw + beta): delay_compensated.h.
+      double beta = 0.0;
+      if (crab_) {
+        crab_->Push(ToSeconds(position_time_), {rx, ry, yaw_rad_});
+        beta = crab_->crab_rad();
+      }
+      out = delay_comp_.Step(path_, {rx, ry, yaw_rad_ + beta}, speed_mps_, ToSeconds(position_time_), proj.point.s_m).out;
       break;
+    }
   }
   status_.law_status = out.status;
   target_rad_ = out.steer_rad;

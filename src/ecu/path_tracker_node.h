@@ -25,6 +25,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 
 #include "can/address_claim.h"
 #include "can/can_port.h"
@@ -54,6 +55,7 @@ struct PathTrackerConfig {
   /// prediction_s < 0: "auto", the steering loop's tau_DT (resolved by sim::TrackerConfigFor).
   double prediction_s = -1.0;
   double max_bandwidth_rad_per_s = 0.0;
+  double crab_window_s = 0.0;  ///< delay_compensated: crab estimate over this track window (0: off)
   double wheelbase_m = 2.2;         ///< of the tractor (the laws' own wheelbases are set from it)
   double antenna_forward_m = 1.0;   ///< antenna ahead of the rear-axle centre (mounting survey)
   double antenna_height_m = 2.6;
@@ -108,6 +110,7 @@ class PathTrackerNode {
   guidance::PurePursuitTracker pursuit_;
   guidance::StanleyTracker stanley_;
   guidance::DelayCompensatedTracker delay_comp_;
+  std::optional<guidance::CrabEstimator> crab_;
   bool started_ = false;
   bool have_position_ = false, have_heading_ = false;
   TimeNs position_time_ = 0, heading_time_ = 0;

@@ -242,6 +242,8 @@ const std::vector<KeySource>& KeySources() {
       {"tracker.end_margin_m", S, "run setting: the run ends this close to the path's end"},
       {"tracker.prediction_s", C,
        "rule: auto = the steering loop's tau_DT (identify deadtime), the delay the prediction covers (docs/guidance.md)"},
+      {"tracker.crab_window_s", C,
+       "rule: off by default; the track window of the crab estimate (docs/guidance.md)"},
       {"tracker.max_bandwidth_rad_s", C,
        "rule: w v of the tune-tracker gains at 5.5 km/h, the fastest speed the rule validated (docs/guidance.md)"},
       {"repetitions", S, "SYSTEM.md 10: three repetitions of each field test"},

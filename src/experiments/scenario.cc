@@ -431,6 +431,7 @@ class Registry {
     Number("tracker.end_margin_m", &tk.end_margin_m, 0.0, 100.0);
     Number("tracker.prediction_s", &tk.prediction_s, -1.0, 3.0);
     Number("tracker.max_bandwidth_rad_s", &tk.max_bandwidth_rad_per_s, 0.0, 100.0);
+    Number("tracker.crab_window_s", &tk.crab_window_s, 0.0, 5.0);
     Integer("repetitions", &s_.repetitions, 1, 100);
   }
 

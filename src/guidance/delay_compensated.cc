@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "common/error.h"
 
@@ -84,6 +85,36 @@ Pose2 PredictPose(const Pose2& now, double speed_mps, double wheelbase_m, const 
     steer = history.SteerAt(i);
   }
   return ArcStep(p, steer, wheelbase_m, speed_mps * (t_s - tau));
+}
+
+CrabEstimator::CrabEstimator(double window_s) : window_s_(window_s) {
+  RequireInRange("tracker.crab_window_s", window_s, 0.1, 5.0);
+}
+
+void CrabEstimator::Push(double t_s, const Pose2& q) {
+  if (!std::isfinite(t_s) || !std::isfinite(q.x_m) || !std::isfinite(q.y_m) || !std::isfinite(q.yaw_rad)) return;
+  if (size_ > 0 && t_s < t_[(head_ + size_ - 1) % kCapacity]) size_ = 0;  // a restarted clock
+  if (size_ == kCapacity) {
+    head_ = (head_ + 1) % kCapacity;
+    --size_;
+  }
+  const std::size_t n = (head_ + size_) % kCapacity;
+  t_[n] = t_s;
+  p_[n] = q;
+  ++size_;
+  while (size_ > 1 && t_[(head_ + 1) % kCapacity] <= t_s - window_s_) {  // keep one sample at or before the window
+    head_ = (head_ + 1) % kCapacity;
+    --size_;
+  }
+  const Pose2& a = p_[head_];
+  const double dx = q.x_m - a.x_m, dy = q.y_m - a.y_m;
+  if (size_ < 2 || std::hypot(dx, dy) < kMinChordM) {
+    crab_rad_ = 0.0;
+    return;
+  }
+  const double dpsi = std::remainder(q.yaw_rad - a.yaw_rad, 2.0 * std::numbers::pi);
+  const double mid = a.yaw_rad + 0.5 * dpsi;
+  crab_rad_ = std::remainder(std::atan2(dy, dx) - mid, 2.0 * std::numbers::pi);
 }
 
 DelayCompensatedTracker::DelayCompensatedTracker(const DelayCompensatedParams& params)

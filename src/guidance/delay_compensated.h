@@ -17,6 +17,14 @@
 //      w v in time; what is left of the actuator's lag after the prediction limits that:
 //        w_eff = min(w, max_bandwidth / |v|),  Kp_eff = w_eff^2,  Kd_eff = 2 zeta w_eff
 //      (zeta kept; max_bandwidth = 0: no schedule, the gains as given at every speed).
+// Crab (optional, CrabEstimator): on loose soil the rear axle slides sideways, so it moves along
+//   the course yaw + beta, not along its heading, and the chained form then settles at
+//   y = -(Kd / Kp) tan(beta) instead of 0. The estimator takes the rear axle's measured track over
+//   the last window T: on an arc of constant curvature the chord's direction is the mean of the
+//   end headings, so
+//        beta = wrap( atan2(y1 - y0, x1 - x0) - (psi0 + psi1) / 2 ),   0 while the chord < 0.2 m;
+//   the law is then given the course pose (yaw + beta): its heading error becomes th + beta and
+//   the prediction moves along the course.
 // Inputs : rear-axle pose (x, y [m], yaw [rad], local ENU), speed v [m/s], time t [s], path.
 // Output : steer angle [rad] (+ left), clamped; status as the chained form's. Each Step records
 //          its own output in the command history (fixed capacity, kHistoryCapacity entries: at
@@ -84,6 +92,24 @@ Pose2 ArcStep(const Pose2& p, double steer_rad, double wheelbase_m, double dista
 /// the horizon (equation 1 above). horizon <= 0: the pose unchanged.
 Pose2 PredictPose(const Pose2& now, double speed_mps, double wheelbase_m, const SteerHistory& history,
                   double t_s, double horizon_s);
+
+/// The crab angle of the rear axle from its measured track (equation above); fixed ring.
+class CrabEstimator {
+ public:
+  static constexpr std::size_t kCapacity = 64;
+  static constexpr double kMinChordM = 0.2;
+  explicit CrabEstimator(double window_s);  ///< ConfigError naming tracker.crab_window_s
+  void Push(double t_s, const Pose2& rear_axle);
+  /// beta [rad] over the newest window; 0 without a long enough track.
+  double crab_rad() const { return crab_rad_; }
+
+ private:
+  double window_s_;
+  std::array<double, kCapacity> t_{};
+  std::array<Pose2, kCapacity> p_{};
+  std::size_t head_ = 0, size_ = 0;
+  double crab_rad_ = 0.0;
+};
 
 struct DelayCompensatedOutputs {
   TrackerOutputs out;

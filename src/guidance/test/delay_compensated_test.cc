@@ -175,6 +175,28 @@ TEST(DelayCompensatedTest, StepAllocatesNothing) {
   EXPECT_TRUE(std::isfinite(sum));
 }
 
+TEST(DelayCompensatedTest, TheCrabEstimateIsTheSideSlipOfAnArcTrack) {
+  // The rear axle moves along yaw + beta (constant crab) while turning at a constant rate.
+  for (double beta : {0.0, 0.035, -0.05}) {
+    CrabEstimator est(2.0);
+    Pose2 p{0.0, 0.0, 0.3};
+    const double v = 0.6, yaw_rate = 0.1, dt = 0.1;
+    EXPECT_EQ(est.crab_rad(), 0.0);
+    for (int i = 0; i < 60; ++i) {
+      est.Push(i * dt, p);
+      p.x_m += v * dt * std::cos(p.yaw_rad + beta + 0.5 * yaw_rate * dt);
+      p.y_m += v * dt * std::sin(p.yaw_rad + beta + 0.5 * yaw_rate * dt);
+      p.yaw_rad += yaw_rate * dt;
+    }
+    // Each 0.1 s step is a chord at the mid-step course, so the window's chord is exact on the arc.
+    EXPECT_NEAR(est.crab_rad(), beta, 1e-3) << beta;
+  }
+  CrabEstimator slow(2.0);  // a chord under 0.2 m: no estimate
+  for (int i = 0; i < 30; ++i) slow.Push(i * 0.1, {0.001 * i, 0.0005 * i, 0.0});
+  EXPECT_EQ(slow.crab_rad(), 0.0);
+  EXPECT_THROW(CrabEstimator{0.0}, ConfigError);
+}
+
 TEST(DelayCompensatedTest, BadInputsAndParamsAreNamed) {
   DelayCompensatedParams p;
   p.prediction_s = 5.0;
