@@ -4,6 +4,9 @@
 #include <benchmark/benchmark.h>
 
 #include "control/steering_controller.h"
+#include "guidance/chained_form.h"
+#include "guidance/delay_compensated.h"
+#include "guidance/path.h"
 #include "plant/steering_plant.h"
 #include "sim/hil_simulation.h"
 
@@ -67,6 +70,34 @@ void BM_FieldTest2PathTracking(benchmark::State& state) {
   state.counters["realtime_factor"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_FieldTest2PathTracking)->Unit(benchmark::kMillisecond);
+
+// One path-tracker law step on Test 1 (projection of the predicted pose included for the
+// delay-compensated law; the chained form's projection is the node's, outside Step).
+void BM_TrackerStepChainedForm(benchmark::State& state) {
+  const guidance::Path path = guidance::MakeTest1Path();
+  const guidance::ChainedFormTracker law{guidance::ChainedFormParams{}};
+  int i = 0;
+  for (auto _ : state) {
+    const auto m = path.At(std::fmod(++i * 0.05, path.length_m()));
+    benchmark::DoNotOptimize(law.Step({0.1 * std::sin(i * 0.01), 0.02, m.curvature_per_m, 0.0}));
+  }
+}
+BENCHMARK(BM_TrackerStepChainedForm);
+
+void BM_TrackerStepDelayCompensated(benchmark::State& state) {
+  const guidance::Path path = guidance::MakeTest1Path();
+  guidance::DelayCompensatedParams p;
+  p.prediction_s = 0.37;
+  p.max_bandwidth_rad_per_s = 1.2222;
+  guidance::DelayCompensatedTracker law{p};
+  int i = 0;
+  for (auto _ : state) {
+    const double s = std::fmod(++i * 0.05, path.length_m() - 1.0);
+    const auto m = path.At(s);
+    benchmark::DoNotOptimize(law.Step(path, {m.x_m, m.y_m + 0.1 * std::sin(i * 0.01), m.heading_rad}, 1.5, i * 0.1, s));
+  }
+}
+BENCHMARK(BM_TrackerStepDelayCompensated);
 
 }  // namespace
 
