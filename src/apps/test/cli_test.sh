@@ -51,4 +51,22 @@ check "golden names a folder that is not the source tree (exit 2)" \
 check "reproduce opens with the calibration ledger" \
   "head -1 $out/rep.txt | grep -q '^Calibration ledger' && grep -q '^controller.sf_impulse  *thesis  *80 ' $out/rep.txt && ! grep -q 'NO SOURCE STATED' $out/rep.txt && grep -q 'id=\"ledger\"' $out/rep/index.html"
 
+# ehsteer sweep (docs/sweep.md): a 2 x 2 grid on 2 threads, then its shards concatenated.
+"$EHSTEER" sweep scenarios/thesis/hil-sine-p-dt-db-sf.toml --set duration_s=6 --grid oil.temperature_c=20,80 \
+  --grid pump_flow_lpm=9.5,19.3 --jobs 2 --out "$out/sweep" > "$out/sweep.txt" 2> "$out/sweep.err"; rc=$?
+check "sweep writes one CSV row per run and a plot" \
+  "[ $rc -eq 0 ] && [ \$(wc -l < $out/sweep/sweep.csv) -eq 5 ] && head -1 $out/sweep/sweep.csv | grep -q '^index,oil.temperature_c,pump_flow_lpm,tau_dt_s,.*rms_angle_error_deg' && grep -q '<svg' $out/sweep/sweep.svg"
+check "sweep shows progress on stderr" "grep -q '^\[4/4\] run ' $out/sweep.err"
+for i in 0 1; do
+  "$EHSTEER" sweep scenarios/thesis/hil-sine-p-dt-db-sf.toml --set duration_s=6 --grid oil.temperature_c=20,80 \
+    --grid pump_flow_lpm=9.5,19.3 --jobs 1 --shard $i/2 --no-plot --out "$out/sweep" > /dev/null 2>&1
+done
+{ head -n 1 "$out/sweep/sweep-shard-0-of-2.csv"; tail -q -n +2 "$out/sweep/sweep-shard-"*-of-2.csv | sort -t, -k1,1n; } > "$out/sweep/joined.csv"
+check "sweep shards concatenate to the whole sweep" \
+  "diff <(cut -d, -f1-18 $out/sweep/sweep.csv) <(cut -d, -f1-18 $out/sweep/joined.csv) > /dev/null"
+"$EHSTEER" sweep scenarios/thesis/hil-sine-p-dt-db-sf.toml --grid oil.temperature_c=20,500 > /dev/null 2> "$out/err"; rc=$?
+check "sweep: a bad grid value exits 2 naming key and value" "[ $rc -eq 2 ] && grep -q 'oil.temperature_c = 500' $out/err"
+"$EHSTEER" sweep scenarios/thesis/hil-sine-p-dt-db-sf.toml --grid oil.temperature_c=20 --shard 2/2 > /dev/null 2> "$out/err"; rc=$?
+check "sweep: a bad shard exits 2" "[ $rc -eq 2 ] && grep -q -- '--shard = 2/2' $out/err"
+
 finish
