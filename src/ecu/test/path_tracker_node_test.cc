@@ -531,6 +531,7 @@ TEST(PathTrackerNodeTest, StanleySteersRightFromTheLeftAndStraightOnThePath) {
 }
 
 TEST(PathTrackerNodeTest, NamesItsLaws) {
+  EXPECT_STREQ(ToString(TrackingLaw::kDelayCompensated), "delay_compensated");
   EXPECT_STREQ(ToString(TrackingLaw::kChainedForm), "chained_form");
   EXPECT_STREQ(ToString(TrackingLaw::kPurePursuit), "pure_pursuit");
   EXPECT_STREQ(ToString(TrackingLaw::kStanley), "stanley");
@@ -608,6 +609,25 @@ void ExpectConfigErrorNaming(const PathTrackerConfig& c, const guidance::Path& p
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
   }
+}
+
+TEST(PathTrackerNodeTest, DelayCompensatedWithoutHorizonSteersAsTheChainedFormAndNeedsAResolvedHorizon) {
+  PathTrackerConfig chained;
+  PathTrackerConfig dc;
+  dc.law = TrackingLaw::kDelayCompensated;
+  dc.prediction_s = 0.0;
+  TrackerRig a(chained, StraightEast());
+  a.RunWithPose(kNsPerS, kLeftOfPath);
+  TrackerRig b(dc, StraightEast());
+  b.RunWithPose(kNsPerS, kLeftOfPath);
+  ASSERT_LT(a.last_target().msg.target_angle_deg, -1.0);
+  EXPECT_TRUE(b.last_target().msg.auto_steer_on);
+  EXPECT_NEAR(b.last_target().msg.target_angle_deg, a.last_target().msg.target_angle_deg, kSteerToleranceDeg);
+  dc.prediction_s = -1.0;  // "auto", not resolved (sim::TrackerConfigFor does it)
+  ExpectConfigErrorNaming(dc, StraightEast(), "tracker.prediction_s");
+  dc.prediction_s = 0.3;
+  dc.crab_window_s = 0.05;
+  ExpectConfigErrorNaming(dc, StraightEast(), "tracker.crab_window_s");
 }
 
 TEST(PathTrackerNodeTest, RejectsAnEmptyPath) {
