@@ -243,7 +243,7 @@ const std::vector<KeySource>& KeySources() {
       {"tracker.prediction_s", C,
        "rule: auto = the steering loop's tau_DT (identify deadtime), the delay the prediction covers (docs/guidance.md)"},
       {"tracker.crab_window_s", C,
-       "rule: off by default; the track window of the crab estimate (docs/guidance.md)"},
+       "rule: off by default; 2 s in the beyond scenarios, chosen by a sweep on Test 1 / Test 2 (docs/guidance.md)"},
       {"tracker.max_bandwidth_rad_s", C,
        "rule: w v of the tune-tracker gains at 5.5 km/h, the fastest speed the rule validated (docs/guidance.md)"},
       {"repetitions", S, "SYSTEM.md 10: three repetitions of each field test"},

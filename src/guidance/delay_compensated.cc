@@ -106,15 +106,18 @@ void CrabEstimator::Push(double t_s, const Pose2& q) {
     head_ = (head_ + 1) % kCapacity;
     --size_;
   }
-  const Pose2& a = p_[head_];
-  const double dx = q.x_m - a.x_m, dy = q.y_m - a.y_m;
-  if (size_ < 2 || std::hypot(dx, dy) < kMinChordM) {
-    crab_rad_ = 0.0;
-    return;
+  // The track's increments in the body frame of each step's mean heading: a rear axle that does
+  // not slide moves only along its heading, whatever the curvature, so the lateral sum is slip.
+  double along = 0.0, across = 0.0;
+  for (std::size_t i = 1; i < size_; ++i) {
+    const Pose2& a = p_[(head_ + i - 1) % kCapacity];
+    const Pose2& b = p_[(head_ + i) % kCapacity];
+    const double mid = a.yaw_rad + 0.5 * std::remainder(b.yaw_rad - a.yaw_rad, 2.0 * std::numbers::pi);
+    const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m;
+    along += std::cos(mid) * dx + std::sin(mid) * dy;
+    across += -std::sin(mid) * dx + std::cos(mid) * dy;
   }
-  const double dpsi = std::remainder(q.yaw_rad - a.yaw_rad, 2.0 * std::numbers::pi);
-  const double mid = a.yaw_rad + 0.5 * dpsi;
-  crab_rad_ = std::remainder(std::atan2(dy, dx) - mid, 2.0 * std::numbers::pi);
+  crab_rad_ = size_ < 2 || std::hypot(along, across) < kMinChordM ? 0.0 : std::atan2(across, along);
 }
 
 DelayCompensatedTracker::DelayCompensatedTracker(const DelayCompensatedParams& params)

@@ -20,11 +20,12 @@
 // Crab (optional, CrabEstimator): on loose soil the rear axle slides sideways, so it moves along
 //   the course yaw + beta, not along its heading, and the chained form then settles at
 //   y = -(Kd / Kp) tan(beta) instead of 0. The estimator takes the rear axle's measured track over
-//   the last window T: on an arc of constant curvature the chord's direction is the mean of the
-//   end headings, so
-//        beta = wrap( atan2(y1 - y0, x1 - x0) - (psi0 + psi1) / 2 ),   0 while the chord < 0.2 m;
-//   the law is then given the course pose (yaw + beta): its heading error becomes th + beta and
-//   the prediction moves along the course.
+//   the last window T and splits each step (pose k-1 -> k) along and across the step's mean
+//   heading psi_m = (psi_{k-1} + psi_k) / 2; without slip the rear axle moves only along its
+//   heading, whatever the curvature, so
+//        beta = atan2( sum(-sin psi_m dx + cos psi_m dy), sum(cos psi_m dx + sin psi_m dy) ),
+//   0 while the track is under 0.2 m; the law is then given the course pose (yaw + beta): its
+//   heading error becomes th + beta and the prediction moves along the course.
 // Inputs : rear-axle pose (x, y [m], yaw [rad], local ENU), speed v [m/s], time t [s], path.
 // Output : steer angle [rad] (+ left), clamped; status as the chained form's. Each Step records
 //          its own output in the command history (fixed capacity, kHistoryCapacity entries: at

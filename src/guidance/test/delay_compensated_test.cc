@@ -191,6 +191,19 @@ TEST(DelayCompensatedTest, TheCrabEstimateIsTheSideSlipOfAnArcTrack) {
     // Each 0.1 s step is a chord at the mid-step course, so the window's chord is exact on the arc.
     EXPECT_NEAR(est.crab_rad(), beta, 1e-3) << beta;
   }
+  // No slip on a weaving track (curvature changing sign): the estimate stays near 0, where the
+  // chord of the window against its mean end heading would read the weave as slip.
+  CrabEstimator weave(2.0);
+  Pose2 q{0.0, 0.0, 0.0};
+  double worst = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    const double yaw_next = 0.2 * std::sin(0.15 * (i + 1));
+    weave.Push(i * 0.1, q);
+    if (i > 25) worst = std::max(worst, std::abs(weave.crab_rad()));
+    const double mid = 0.5 * (q.yaw_rad + yaw_next);
+    q = {q.x_m + 0.15 * std::cos(mid), q.y_m + 0.15 * std::sin(mid), yaw_next};
+  }
+  EXPECT_LT(worst, 1e-9);
   CrabEstimator slow(2.0);  // a chord under 0.2 m: no estimate
   for (int i = 0; i < 30; ++i) slow.Push(i * 0.1, {0.001 * i, 0.0005 * i, 0.0});
   EXPECT_EQ(slow.crab_rad(), 0.0);
