@@ -40,6 +40,12 @@ std::vector<BeyondRow> BeyondRows() {
        "rms_tracking_error_straight_m", 100.0, "cm", 4.0},
       {"Test 1 curves 2 km/h, tracking (EHPV)", "thesis/path-test1-ehpv.toml", "beyond/path-test1-smith.toml",
        "rms_tracking_error_curve_m", 100.0, "cm", 5.0},
+      {"Test 2 line 5.5 km/h, tracking (EHPV, delay-comp. tracker)", "thesis/path-test2-ehpv.toml",
+       "beyond/path-test2-ehpv-dc.toml", "rms_tracking_error_straight_m", 100.0, "cm", 4.0},
+      {"Test 1 curves 2 km/h, tracking (EHPV, delay-comp. tracker)", "thesis/path-test1-ehpv.toml",
+       "beyond/path-test1-ehpv-dc.toml", "rms_tracking_error_curve_m", 100.0, "cm", 5.0},
+      {"line 10 km/h, tracking (EHPV, delay-comp. tracker)", "beyond/path-line-10kmh-ehpv.toml",
+       "beyond/path-line-10kmh-ehpv-dc.toml", "rms_tracking_error_straight_m", 100.0, "cm", 5.0},
       {"tractor sine 2 km/h (EPS, delay-aware module)", "thesis/tractor-sine-2kmh-eps.toml",
        "beyond/tractor-sine-2kmh-eps-delay.toml", "rms_angle_error_deg", 1.0, "deg"},
       {"tractor sine 5.5 km/h (EPS, delay-aware module)", "thesis/tractor-sine-5.5kmh-eps.toml",
@@ -115,13 +121,13 @@ BeyondResult CompareBeyond(const std::string& root, const std::vector<std::strin
   }
 
   out << "Beyond the thesis (same twin, scenarios, seeds; mean +- standard deviation of the repetitions):\n";
-  out << fmt::format("{:<48} {:>20} {:>20} {:>12}  {}\n", "row", "thesis", "new", "target", "");
+  out << fmt::format("{:<60} {:>20} {:>20} {:>12}  {}\n", "row", "thesis", "new", "target", "");
   for (const auto& r : res.rows) {
     if (!r.error.empty()) {
-      out << fmt::format("{:<48} FAILED: {}  NOT MET\n", r.what, r.error);
+      out << fmt::format("{:<60} FAILED: {}  NOT MET\n", r.what, r.error);
       continue;
     }
-    out << fmt::format("{:<48} {:>20} {:>20} {:>12}  {}\n", r.what, WithSpread(r.thesis, r.thesis_sd, r.unit),
+    out << fmt::format("{:<60} {:>20} {:>20} {:>12}  {}\n", r.what, WithSpread(r.thesis, r.thesis_sd, r.unit),
                        WithSpread(r.beyond, r.beyond_sd, r.unit),
                        fmt::format("<= {} {}", Fmt(r.target), r.unit), r.met ? "met" : "NOT MET");
   }

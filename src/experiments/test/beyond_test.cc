@@ -21,7 +21,11 @@ bool IsControllerKey(const std::string& key) {
       "eps.controller_kind",     "eps.predict_horizon_s",       "eps.predict_filter_s",
       "eps.predict_accel",       "eps.deadband_column_deg",     "eps.direction_min_band_deg",
       "eps.direction_noise_factor", "eps.direction_noise_time_s"};
-  return key == "name" || key == "description" || key.rfind("controller.", 0) == 0 || kEpsController.count(key) > 0;
+  // The delay-compensated tracker's pairs change the law and its own keys only.
+  static const std::set<std::string> kTracker = {"tracker.law", "tracker.prediction_s", "tracker.max_bandwidth_rad_s",
+                                                 "tracker.crab_window_s"};
+  return key == "name" || key == "description" || key.rfind("controller.", 0) == 0 || kEpsController.count(key) > 0 ||
+         kTracker.count(key) > 0;
 }
 
 TEST(BeyondTest, EveryPairDiffersFromItsThesisScenarioOnlyInTheController) {
@@ -37,7 +41,9 @@ TEST(BeyondTest, EveryPairDiffersFromItsThesisScenarioOnlyInTheController) {
       ASSERT_EQ(a[i].key, b[i].key);
       if (a[i].value == b[i].value) continue;
       EXPECT_TRUE(IsControllerKey(a[i].key)) << a[i].key << ": " << a[i].value << " -> " << b[i].value;
-      if (a[i].key == "controller.kind" || a[i].key == "eps.controller_kind") ++controller_changes;
+      if (a[i].key == "controller.kind" || a[i].key == "eps.controller_kind" || a[i].key == "tracker.law") {
+        ++controller_changes;
+      }
     }
     EXPECT_EQ(controller_changes, 1);
     EXPECT_EQ(thesis.repetitions, beyond.repetitions);
@@ -46,6 +52,7 @@ TEST(BeyondTest, EveryPairDiffersFromItsThesisScenarioOnlyInTheController) {
 
 TEST(BeyondTest, ThesisScenariosKeepTheThesisControllers) {
   for (const auto& row : BeyondRows()) {
+    if (row.thesis_file.rfind("thesis/", 0) != 0) continue;  // the 10 km/h line has no thesis file
     const Scenario thesis = LoadScenario(kScenarios + "/" + row.thesis_file);
     EXPECT_EQ(thesis.sim.ecu.controller.kind, control::ControllerKind::kThesis) << row.thesis_file;
     EXPECT_EQ(thesis.sim.ecu.controller.direction, control::DirectionDetection::kThesis) << row.thesis_file;
