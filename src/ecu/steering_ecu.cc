@@ -48,9 +48,17 @@ void SteeringEcuConfig::Validate() const {
   if (target_source_address > can::kMaxClaimableAddress) {
     ThrowConfigError("ecu.target_source_address", fmt::format("{}", target_source_address), "must be 0..253");
   }
+  // The plausibility rings hold 128 control steps (>= 1.28 s): every span below fits.
   RequireInRange("ecu.plausibility_motion_deg", plausibility_motion_deg, 0.0, 90.0);
   RequireInRange("ecu.plausibility_fraction", plausibility_fraction, 0.0, 1.0);
-  RequireInRange("ecu.plausibility_delay_s", plausibility_delay_s, 0.0, 1.0);
+  RequireInRange("ecu.plausibility_window_s", plausibility_window_s, 0.02, 0.5);
+  RequireInRange("ecu.plausibility_delay_s", plausibility_delay_s, 0.0, 0.5);
+  RequireInRange("ecu.plausibility_spool_open_s", plausibility_spool_open_s, 0.001, 2.0);
+  RequireInRange("ecu.plausibility_spool_close_s", plausibility_spool_close_s, 0.001, 2.0);
+  RequireInRange("ecu.plausibility_open_setpoint", plausibility_open_setpoint, 0.0, 250.0);
+  RequireInRange("ecu.plausibility_settle_s", plausibility_settle_s, 0.0, 0.5);
+  RequireInRange("ecu.plausibility_gap_s", plausibility_gap_s, 0.0, 0.5);
+  RequireInRange("ecu.plausibility_repeat_s", plausibility_repeat_s, 0.0, 0.5);
 }
 
 void ClaimTable::OnFrame(const can::Frame& f) {
@@ -181,6 +189,13 @@ void SteeringEcu::Drain() {
     }
     angle_available_ = d.value.wheel_angle_deg.has_value();
     if (angle_available_) status_.measured_deg = *d.value.wheel_angle_deg;
+    const std::array<std::uint8_t, 2> raw{f.data[0], f.data[1]};
+    if (!angle_available_) {
+      repeat_since_ = -1;
+    } else if (repeat_since_ < 0 || raw != last_raw_) {
+      repeat_since_ = ts;  // a new value starts a new run of identical readings
+      last_raw_ = raw;
+    }
     have_angle_ = true;
     angle_time_ = ts;
   }
@@ -241,49 +256,98 @@ EcuFault SteeringEcu::CheckInputs(TimeNs now) const {
   return EcuFault::kNone;
 }
 
-EcuFault SteeringEcu::CheckPlausibility(double dt_s, int setpoint) {
-  if (config_.plausibility_motion_deg <= 0.0) return EcuFault::kNone;
-  const auto& k = config_.controller;
-  // The wheel answers a set-point only after the valve's transport delay (plausibility_delay_s):
-  // compare it with the set-point of that long ago, from a ring of past control steps.
-  sp_history_[sp_head_] = setpoint;
-  sp_head_ = (sp_head_ + 1) % sp_history_.size();
-  const int lag = std::clamp(static_cast<int>(std::lround(config_.plausibility_delay_s / ToSeconds(config_.control_period_ns))), 0,
-                             static_cast<int>(sp_history_.size()) - 1);
-  const int delayed = sp_history_[(sp_head_ + sp_history_.size() - 1 - static_cast<std::size_t>(lag)) % sp_history_.size()];
-  // The rate the valve should give (the inverse valve transform read forwards), + = left.
-  const int left = config_.extend_is_left ? delayed : -delayed;
-  const double mag = std::abs(left);
-  const double rate = mag > k.transform_a ? std::log(mag / k.transform_a) / k.transform_b_per_deg_s : 0.0;
-  const double step = (left > 0 ? rate : -rate) * dt_s;
-  // Against its end stop the wheel cannot follow: no check there.
-  const bool at_stop = std::fabs(status_.measured_deg) >= config_.max_steer_angle_deg - kEndStopMarginDeg &&
-                       (step > 0) == (status_.measured_deg > 0);
-  if (!window_open_ || at_stop || (step != 0.0 && predicted_deg_ != 0.0 && (step > 0) != (predicted_deg_ > 0))) {
-    window_open_ = true;  // a new window at every reversal of the command
-    early_checked_ = false;
-    predicted_deg_ = 0.0;
-    window_start_deg_ = status_.measured_deg;
-  }
-  predicted_deg_ += step;
-  // A wheel that runs the wrong way does not need the whole window to show it: at a third of
-  // it, motion against the command by 3/4 of the prediction is already a fault (the thesis
-  // scenarios show at most 0.38 of it, path Test 1; docs/faults.md).
-  if (std::fabs(predicted_deg_) >= config_.plausibility_motion_deg / 3.0 && !early_checked_) {
-    early_checked_ = true;
-    const double against = (window_start_deg_ - status_.measured_deg) * (predicted_deg_ > 0 ? 1.0 : -1.0);
-    if (against >= 0.75 * std::fabs(predicted_deg_)) {
-      window_open_ = false;
-      return EcuFault::kWheelAngleWrongDirection;
+void SteeringEcu::PredictSpool(TimeNs now, double dt_s) {
+  // The command the valve acts on now: the last one sent at least the reaction delay ago (a
+  // valve that got nothing newer holds it).
+  const TimeNs delay = FromSeconds(config_.plausibility_delay_s);
+  double target = 0.0;
+  for (std::size_t i = 0; i < sent_.size(); ++i) {
+    const auto& [t, sp] = sent_[(sent_head_ + sent_.size() - 1 - i) % sent_.size()];
+    if (t <= 0 && sp == 0) break;  // the ring's unused part
+    if (t <= now - delay) {
+      target = sp / 250.0;
+      break;
     }
   }
-  if (std::fabs(predicted_deg_) < config_.plausibility_motion_deg) return EcuFault::kNone;
-  const double moved = (status_.measured_deg - window_start_deg_) * (predicted_deg_ > 0 ? 1.0 : -1.0);
-  const double wanted = std::fabs(predicted_deg_);
-  window_open_ = false;
-  if (moved >= config_.plausibility_fraction * wanted) return EcuFault::kNone;
-  return moved <= -config_.plausibility_fraction * wanted ? EcuFault::kWheelAngleWrongDirection
-                                                          : EcuFault::kWheelAngleFrozen;
+  // Rate-limited travel: towards neutral in spool_close_s per full stroke, away in spool_open_s.
+  double remaining = dt_s;
+  for (int pass = 0; pass < 3 && remaining > 0.0 && spool_ != target; ++pass) {
+    const double dir = target > spool_ ? 1.0 : -1.0;
+    const bool towards = spool_ != 0.0 && (spool_ > 0.0) != (dir > 0.0);
+    const double rate = 1.0 / (towards ? config_.plausibility_spool_close_s : config_.plausibility_spool_open_s);
+    const double span = towards ? std::min(std::fabs(target - spool_), std::fabs(spool_)) : std::fabs(target - spool_);
+    if (span / rate >= remaining) {
+      spool_ += dir * rate * remaining;
+      remaining = 0.0;
+    } else {
+      spool_ = towards && span == std::fabs(spool_) ? 0.0 : spool_ + dir * span;
+      remaining -= span / rate;
+    }
+  }
+  const auto& k = config_.controller;
+  const double mag = 250.0 * std::fabs(spool_);
+  const double rate = mag > k.transform_a ? std::log(mag / k.transform_a) / k.transform_b_per_deg_s : 0.0;
+  predicted_deg_ += (spool_ > 0.0 ? rate : -rate) * dt_s;
+  // Open one way since open_since_; a closure shorter than plausibility_gap_s (a set-point
+  // dipping into the dead band for a step or two) does not restart it, an opening the other
+  // way does at once.
+  const int sign = mag >= config_.plausibility_open_setpoint && mag > 0.0 ? (spool_ > 0.0 ? 1 : -1) : 0;
+  if (sign != 0 && sign != open_sign_) {
+    open_sign_ = sign;
+    open_since_ = now;
+  }
+  if (sign != 0) {
+    last_open_ = now;
+  } else if (open_sign_ != 0 && now - last_open_ > FromSeconds(config_.plausibility_gap_s)) {
+    open_sign_ = 0;
+  }
+  const double m = status_.measured_deg;
+  if (open_sign_ != 0 && std::fabs(m) >= config_.max_steer_angle_deg - kEndStopMarginDeg && (m > 0.0) == (open_sign_ > 0)) {
+    at_stop_ = now;  // pushed against its end stop: it cannot follow
+  }
+  samples_[sample_head_] = {now, predicted_deg_, m};
+  sample_head_ = (sample_head_ + 1) % samples_.size();
+  sample_count_ = std::min(sample_count_ + 1, samples_.size());
+}
+
+const SteeringEcu::MotionSample* SteeringEcu::SampleAtOrBefore(TimeNs t) const {
+  for (std::size_t i = 0; i < sample_count_; ++i) {
+    const MotionSample& s = samples_[(sample_head_ + samples_.size() - 1 - i) % samples_.size()];
+    if (s.t <= t) return &s;
+  }
+  return nullptr;
+}
+
+EcuFault SteeringEcu::CheckPlausibility(TimeNs now) {
+  if (config_.plausibility_motion_deg <= 0.0 || open_sign_ == 0) return EcuFault::kNone;
+  const double sigma = open_sign_;
+  const TimeNs settle = FromSeconds(config_.plausibility_settle_s);
+  // Judged only once the valve has been open one way long enough and the wheel was free to move.
+  const auto judged = [&](TimeNs span) { return now - open_since_ >= span + settle && at_stop_ < now - span; };
+  const MotionSample& cur = samples_[(sample_head_ + samples_.size() - 1) % samples_.size()];
+  // A reading repeated bit for bit while the valve moves the wheel: a live sensor has noise.
+  const TimeNs repeat = FromSeconds(config_.plausibility_repeat_s);
+  if (repeat > 0 && repeat_since_ >= 0 && repeat_since_ <= now - repeat && judged(repeat)) {
+    const MotionSample* b = SampleAtOrBefore(now - repeat);
+    if (b && sigma * (cur.predicted_deg - b->predicted_deg) >= config_.plausibility_motion_deg) {
+      return EcuFault::kWheelAngleFrozen;
+    }
+  }
+  const TimeNs window = FromSeconds(config_.plausibility_window_s);
+  if (!judged(window)) return EcuFault::kNone;
+  const MotionSample* a = SampleAtOrBefore(now - window);
+  if (!a) return EcuFault::kNone;
+  const double expected = sigma * (cur.predicted_deg - a->predicted_deg);
+  const double observed = sigma * (cur.measured_deg - a->measured_deg);
+  if (!std::isfinite(observed) || expected < config_.plausibility_motion_deg) return EcuFault::kNone;
+  const double f = config_.plausibility_fraction;
+  if (observed >= f * expected) return EcuFault::kNone;
+  // Against the valve over the window, or over its latest half (a sign flip at the onset makes
+  // the reading jump the right way once, then run the wrong way): wrong sign; else frozen.
+  const MotionSample* h = SampleAtOrBefore(now - window / 2);
+  const bool against_lately =
+      h && sigma * (cur.measured_deg - h->measured_deg) <= -f * sigma * (cur.predicted_deg - h->predicted_deg);
+  return observed <= -f * expected || against_lately ? EcuFault::kWheelAngleWrongDirection : EcuFault::kWheelAngleFrozen;
 }
 
 void SteeringEcu::Control(TimeNs now) {
@@ -291,13 +355,9 @@ void SteeringEcu::Control(TimeNs now) {
                                       : ToSeconds(now - last_control_);
   last_control_ = now;
   EcuFault fault = CheckInputs(now);
-  // The set-point the valve had during the last period against what the wheel did meanwhile.
-  if (fault == EcuFault::kNone && status_.state == EcuState::kActive) {
-    fault = CheckPlausibility(dt, status_.setpoint);
-  } else if (status_.state != EcuState::kActive) {
-    window_open_ = false;
-    sp_history_.fill(0);
-  }
+  // The spool the commands sent so far give, against what the wheel did meanwhile.
+  PredictSpool(now, dt);
+  if (fault == EcuFault::kNone && status_.state == EcuState::kActive) fault = CheckPlausibility(now);
   const bool engaged = Engaged(now);
   const bool command_lost = fault == EcuFault::kTargetTimeout || fault == EcuFault::kGuidanceTimeout ||
                             fault == EcuFault::kVtTimeout;
@@ -347,6 +407,8 @@ void SteeringEcu::Control(TimeNs now) {
       can::Encode(can::AuxValveCommandFromSetPoint(setpoint, config_.valve_number), claim2_.address());
   if (ch2_->Send(frame, now)) {
     ++status_.commands_sent;
+    sent_[sent_head_] = {now, config_.extend_is_left ? setpoint : -setpoint};  // + = left
+    sent_head_ = (sent_head_ + 1) % sent_.size();
   } else {
     ++status_.tx_failures;
   }
@@ -411,6 +473,8 @@ void SteeringEcu::Tick(TimeNs now) {
     status_.setpoint = 0;
     if (ch2_->Send(can::Encode(can::AuxValveCommandFromSetPoint(0, config_.valve_number), last_address2_), now)) {
       ++status_.commands_sent;
+      sent_[sent_head_] = {now, 0};
+      sent_head_ = (sent_head_ + 1) % sent_.size();
     } else {
       ++status_.tx_failures;
     }

@@ -26,12 +26,22 @@
 //   Target Angle 0x600 has no source address: it counts only while target_source_address
 //   (0x1C) is claimed (and its NAME accepted). Anything else is dropped and counted
 //   (rejected_frames). The ECU asks for every claim (Request for 60928) when it starts.
-// Plausibility: while active, the wheel must follow the valve. The motion the set-point should
-//   give (inverse valve transform, rate = ln(|sp| / a) / b) is integrated; whenever it reaches
-//   plausibility_motion_deg, the measured angle must have moved at least
-//   plausibility_fraction of it in the same direction: a frozen or wrong-sign sensor faults.
-//   The set-point is taken controller.tau_dt_s late (the valve's dead time); no check while the
-//   wheel is within 1 deg of max_steer_angle_deg and pushed outwards (its end stop).
+// Plausibility (frozen or wrong-sign wheel-angle sensor): the ECU predicts its valve's spool from
+//   the commands it sent (PVED-CC datasheet figures: reaction delay t_r, neutral -> full t_o,
+//   full -> neutral t_c; the block / standby command closes it too):
+//     u_d(t) = sp(t - t_r) / 250,   ds/dt = clamp(u_d - s, -1/t, 1/t), t = t_c towards neutral, else t_o
+//   and the wheel motion it gives (inverse valve transform read forwards, + = left):
+//     P(t) = integral sign(s) * ln(250 |s| / a) / b dt      (a, b: controller.transform_*)
+//   A window [t - W, t] is judged only if the predicted spool was open (|250 s| >= open_setpoint,
+//   beyond the overlap) in one direction sigma for all of [t - W - settle, t] (settle: pressure
+//   build-up and break-away after opening; closures shorter than gap_s do not count), the wheel was not within 1 deg of the end stop it is
+//   pushed to, and the predicted motion E = sigma (P(t) - P(t - W)) >= motion_deg. Then, with the
+//   measured motion O = sigma (m(t) - m(t - W)):
+//     O >= f E: plausible;  O <= -f E: "moves against the valve";  else "does not follow".
+//   A reading repeated bit for bit for repeat_s while the valve is open that long (and E over it
+//   >= motion_deg) is frozen at once: a live sensor has electrical noise. With the valve closed,
+//   chattering about the dead band, at the end stop or before pressure has built, nothing is
+//   judged: the wheel legitimately stands still there.
 // Network management: the ECU claims its address on both channels (ISO 11783-5) before it sends
 // anything else, and waits the 250 ms contention time; losing the address on channel 2 (a lower
 // NAME claims it and ours is not self-configurable) sends one last "block" command from the
@@ -79,18 +89,29 @@ struct SteeringEcuConfig {
   std::uint8_t target_source_address = kPathTrackerAddress;
   /// NAMEs (ISO 11783-5, 64-bit) allowed to command; empty: any claimed NAME.
   std::vector<std::uint64_t> accept_names;
-  /// Predicted motion per check; 0 = check off, the default: on the corrected twin (open-centre
-  /// PVP, no low-pass) the check false-trips in normal driving on the field paths (Test 1, Test 2
-  /// EHPV at 3-4 deg), so it is opt-in until it is made robust (docs/faults.md).
-  double plausibility_motion_deg = 0.0;
-  /// Share of it the wheel must have moved: the transform is the 19.3 L/min fit, at 12 L/min in
-  /// the field the wheel moves a quarter of it (docs/faults.md); frozen moves 0, wrong sign < 0.
-  double plausibility_fraction = 0.05;
-  /// The valve's transport delay (command to first wheel motion) the check allows for: the
-  /// thesis's EHPV step moved after about 0.2 s (SYSTEM.md 5). Its own value, not
-  /// controller.tau_dt_s: that is the loop's delay behind the target (with the loop's own lag),
-  /// a feedforward setting a safety check must not depend on.
-  double plausibility_delay_s = 0.2;
+  /// Wheel-motion plausibility (see the header): the least predicted motion a window must hold
+  /// to be judged; 0 = check off (EPS steering switches it off: the EHPV is out of the loop).
+  double plausibility_motion_deg = 0.5;
+  /// Share of the predicted motion the wheel must show: the normal minimum over every thesis and
+  /// example scenario is 0.60 (HIL sine, 2300 N), a frozen sensor shows 0 (docs/faults.md).
+  double plausibility_fraction = 0.1;
+  /// Length W of the judged window: detection + block must land within 300 ms of the onset.
+  double plausibility_window_s = 0.15;
+  /// The PVED-CC's reaction delay (command to spool motion) of the ECU's spool prediction.
+  double plausibility_delay_s = 0.1;
+  /// Spool travel times of the prediction (PVED-CC datasheet: neutral -> full, full -> neutral).
+  double plausibility_spool_open_s = 0.177;
+  double plausibility_spool_close_s = 0.114;
+  /// The predicted spool counts as open beyond this set-point (the overlap, about 35, plus margin).
+  double plausibility_open_setpoint = 40.0;
+  /// After opening, the time pressure needs to build and static friction to break before the
+  /// wheel is judged [s].
+  double plausibility_settle_s = 0.1;
+  /// A predicted closure shorter than this (a set-point dipping into the dead band for a step or
+  /// two) does not restart the open time [s].
+  double plausibility_gap_s = 0.05;
+  /// A reading repeated bit for bit this long with the valve open is a frozen sensor; 0 = off.
+  double plausibility_repeat_s = 0.1;
   double max_wheel_angle_deg = 45.0;  ///< beyond this a reading is a sensor fault
   bool extend_is_left = true;         ///< plumbing: the extend port steers left
   /// ISO 11783-5 NAME (project values: identity 0x19, function 0x82 = steering control is a
@@ -170,7 +191,7 @@ class SteeringEcu {
   bool Engaged(TimeNs now) const;
   bool Accepted(std::uint8_t source) const;
   bool Stale(TimeNs now, TimeNs last, TimeNs timeout) const;
-  EcuFault CheckPlausibility(double dt_s, int setpoint);
+  EcuFault CheckPlausibility(TimeNs now);
 
   SteeringEcuConfig config_;
   can::CanPort* ch1_;
@@ -200,13 +221,27 @@ class SteeringEcu {
   ClaimTable claims1_;
   bool block_sent_on_loss_ = false;
   std::uint8_t last_address2_ = can::kNullAddress;
-  // Plausibility window: predicted motion since its start, measured angle at its start.
-  double predicted_deg_ = 0.0;
-  double window_start_deg_ = 0.0;
-  bool window_open_ = false;
-  bool early_checked_ = false;
-  std::array<int, 64> sp_history_{};  ///< set-points of past control steps (the valve's dead time)
-  std::size_t sp_head_ = 0;
+  // Plausibility: the predicted spool, one sample per control step in a ring.
+  struct MotionSample {
+    TimeNs t = 0;
+    double predicted_deg = 0.0;  ///< P(t), the integral of the predicted rate (+ = left)
+    double measured_deg = 0.0;
+  };
+  void PredictSpool(TimeNs now, double dt_s);
+  const MotionSample* SampleAtOrBefore(TimeNs t) const;
+  std::array<std::pair<TimeNs, int>, 128> sent_{};  ///< commands sent (time, left-positive set-point)
+  std::size_t sent_head_ = 0;
+  double spool_ = 0.0;             ///< predicted spool position, -1..1, + = left
+  double predicted_deg_ = 0.0;     ///< P(t)
+  int open_sign_ = 0;              ///< direction the predicted spool is open in (0: closed)
+  TimeNs open_since_ = 0;          ///< since when (closures shorter than the gap ignored)
+  TimeNs last_open_ = 0;           ///< the last control step it was open
+  TimeNs at_stop_ = -1;            ///< last control step with the wheel at the end stop it is pushed to
+  std::array<MotionSample, 128> samples_{};
+  std::size_t sample_head_ = 0;
+  std::size_t sample_count_ = 0;
+  std::array<std::uint8_t, 2> last_raw_{};  ///< the wheel-angle frame's bytes, for repeats
+  TimeNs repeat_since_ = -1;                ///< the first frame of the current identical run
   TimeNs next_status_ = 0;
 };
 

@@ -47,8 +47,6 @@ start_s = 0.5
 kind = "hil"
 [controller]
 tau_dt_s = 0.15
-[ecu]
-plausibility_delay_s = 0.15  # the valve delay the matrix's plausibility cases were set up with
 )";
 
 // A field run (path Test 2, 5.5 km/h) for the GNSS faults: the tracker steers from the bus.
@@ -393,11 +391,6 @@ FaultRow Run(const CaseDef& def) {
   sim::SimConfig cfg = sc.sim;
   if (def.guidance) cfg.ecu.command_source = ecu::CommandSource::kGuidance;
   if (def.accept_tracker_name_only) cfg.ecu.accept_names = {can::EncodeName(ecu::PathTrackerConfig{}.name)};
-  // The wheel-motion plausibility check is off by default (it false-trips on the field paths of
-  // the current twin, docs/faults.md); the two sensor cases run with it on, at 3 deg.
-  if (def.id == std::string("sensor-frozen") || def.id == std::string("sensor-wrong-sign")) {
-    cfg.ecu.plausibility_motion_deg = 3.0;
-  }
   const TimeNs end = kOnsetNs + (def.kind == Kind::kRecover ? kRecoveryWindowNs : kWindowNs);
   cfg.duration_s = ToSeconds(end);
   cfg.Validate();

@@ -73,13 +73,28 @@ const std::vector<KeySource>& KeySources() {
        "rule: the VT repeats its switch every 100 ms; 300 ms, the PVED-CC's own command timeout (DATASHEETS.md 3), "
        "so a lost VT blocks the valve as fast as a lost ECU (docs/can.md, VT switch)"},
       {"ecu.plausibility_motion_deg", C,
-       "rule: off (0) by default - at 3-4 deg it false-trips on the EHPV field paths of the current twin; 3 deg "
-       "when switched on: above the sensor noise, small enough that a frozen sensor blocks within 300 ms on the HIL "
-       "sine (docs/faults.md)"},
+       "rule: on; a window is judged only if the valve predicts 0.5 deg in it: 3.5 sigma of a two-reading "
+       "difference of the sensor noise (0.01 deg) at the 10 % fraction (docs/faults.md)"},
       {"ecu.plausibility_fraction", C,
-       "rule: the wheel must have moved 5 % of the predicted motion the right way: a slow valve (cold oil, low flow) "
-       "passes, a frozen or wrong-sign sensor does not (docs/faults.md)"},
-      {"ecu.plausibility_delay_s", T, "SYSTEM.md 5: the EHPV step's first cylinder motion after about 0.2 s"},
+       "rule: 10 %: the least share over every thesis and example scenario and a stress set (9.5 L/min, "
+       "-20..80 C oil, 5000 N) is 0.44, a frozen sensor shows 0 (docs/faults.md)"},
+      {"ecu.plausibility_window_s", C,
+       "rule: 0.15 s: detection (window + one period) and block land within 300 ms of the onset, with margin for "
+       "a real-time process's late wake-ups (docs/faults.md)"},
+      {"ecu.plausibility_delay_s", D, "DATASHEETS.md 3: the PVED-CC's reaction (as ehpv.reaction_delay_s, 0.1 s)"},
+      {"ecu.plausibility_spool_open_s", D, "DATASHEETS.md 3: T1 neutral -> max spool 177 ms (PVEDCC-TI p. 8)"},
+      {"ecu.plausibility_spool_close_s", D, "DATASHEETS.md 3: T2 max -> neutral 114 ms (PVEDCC-TI p. 8)"},
+      {"ecu.plausibility_open_setpoint", C,
+       "rule: the spool overlap (SYSTEM.md 4.2: no motion below about 35 of 250) plus 5 set-point units"},
+      {"ecu.plausibility_settle_s", C,
+       "rule: 0.1 s after opening for pressure build-up and break-away (SYSTEM.md 5: first motion 0.2 s after the "
+       "command = 0.1 s PVED-CC reaction + about 0.1 s); with 0.05 s the loaded HIL sine's least share falls to 0.56"},
+      {"ecu.plausibility_gap_s", C,
+       "rule: 50 ms: a set-point dipping into the dead band for a step or two; 100 ms lets Test 1's least share "
+       "fall to 0.55 (docs/faults.md)"},
+      {"ecu.plausibility_repeat_s", C,
+       "rule: 0.1 s = 10 sensor frames bit for bit identical with the valve open: a live sensor's noise (0.01 deg "
+       "on a 0.01 deg wire resolution) makes that improbable; the window rule covers a noisy frozen reading"},
       {"ecu.accept_names", C, "rule: empty - any claimed sender; a tractor lists the NAMEs of its guidance and VT (docs/can.md)"},
       {"pved.command_timeout_s", D, "DATASHEETS.md 3: AVC timeout default 300 ms (PVEDCC-TI p. 11, 25, 29)"},
       {"eps.column_per_wheel_deg", C, "rule: the twin's kinematic ratio at the centre, 360 x 18.65 cm2 / 120 cc x 2.147 mm/deg = 12.0"},

@@ -253,7 +253,14 @@ class Registry {
     Seconds("ecu.vt_timeout_s", &c.ecu.vt_timeout_ns, 0.02, 10.0);
     Number("ecu.plausibility_motion_deg", &c.ecu.plausibility_motion_deg, 0.0, 90.0);
     Number("ecu.plausibility_fraction", &c.ecu.plausibility_fraction, 0.0, 1.0);
-    Number("ecu.plausibility_delay_s", &c.ecu.plausibility_delay_s, 0.0, 1.0);
+    Number("ecu.plausibility_delay_s", &c.ecu.plausibility_delay_s, 0.0, 0.5);
+    Number("ecu.plausibility_window_s", &c.ecu.plausibility_window_s, 0.02, 0.5);
+    Number("ecu.plausibility_spool_open_s", &c.ecu.plausibility_spool_open_s, 0.001, 2.0);
+    Number("ecu.plausibility_spool_close_s", &c.ecu.plausibility_spool_close_s, 0.001, 2.0);
+    Number("ecu.plausibility_open_setpoint", &c.ecu.plausibility_open_setpoint, 0.0, 250.0);
+    Number("ecu.plausibility_settle_s", &c.ecu.plausibility_settle_s, 0.0, 0.5);
+    Number("ecu.plausibility_gap_s", &c.ecu.plausibility_gap_s, 0.0, 0.5);
+    Number("ecu.plausibility_repeat_s", &c.ecu.plausibility_repeat_s, 0.0, 0.5);
     String("ecu.accept_names", [&c](const std::string& where, const std::string& v) { c.ecu.accept_names = ParseNames(where, v); },
            [&c] { return FormatNames(c.ecu.accept_names); });
     Seconds("pved.command_timeout_s", &c.pved.command_timeout_ns, 0.01, 10.0);
