@@ -318,6 +318,16 @@ const SteeringEcu::MotionSample* SteeringEcu::SampleAtOrBefore(TimeNs t) const {
   return nullptr;
 }
 
+const SteeringEcu::MotionSample* SteeringEcu::SampleAtOrAfter(TimeNs t) const {
+  const MotionSample* found = nullptr;
+  for (std::size_t i = 0; i < sample_count_; ++i) {
+    const MotionSample& s = samples_[(sample_head_ + samples_.size() - 1 - i) % samples_.size()];
+    if (s.t < t) break;
+    found = &s;
+  }
+  return found;
+}
+
 EcuFault SteeringEcu::CheckPlausibility(TimeNs now) {
   if (config_.plausibility_motion_deg <= 0.0 || open_sign_ == 0) return EcuFault::kNone;
   const double sigma = open_sign_;
@@ -334,7 +344,21 @@ EcuFault SteeringEcu::CheckPlausibility(TimeNs now) {
     }
   }
   const TimeNs window = FromSeconds(config_.plausibility_window_s);
-  if (!judged(window)) return EcuFault::kNone;
+  if (!judged(window)) {
+    // Not a whole window yet since the valve opened: a wheel that already runs against it by
+    // twice the fraction over a third of a window or more is wrong-signed (a settled, open valve
+    // never lets the wheel move the other way; a slow wheel is no reason to fault yet). Twice:
+    // the shorter span's share is noisier (its least over the thesis scenarios is +0.01).
+    const TimeNs start = std::max(now - window, open_since_ + settle);
+    const MotionSample* s = SampleAtOrAfter(start);
+    if (!s || now - s->t < window / 3 || at_stop_ >= s->t) return EcuFault::kNone;
+    const double e = sigma * (cur.predicted_deg - s->predicted_deg);
+    const double o = sigma * (cur.measured_deg - s->measured_deg);
+    if (std::isfinite(o) && e >= config_.plausibility_motion_deg && o <= -2.0 * config_.plausibility_fraction * e) {
+      return EcuFault::kWheelAngleWrongDirection;
+    }
+    return EcuFault::kNone;
+  }
   const MotionSample* a = SampleAtOrBefore(now - window);
   if (!a) return EcuFault::kNone;
   const double expected = sigma * (cur.predicted_deg - a->predicted_deg);

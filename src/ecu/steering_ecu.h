@@ -37,7 +37,11 @@
 //   build-up and break-away after opening; closures shorter than gap_s do not count), the wheel was not within 1 deg of the end stop it is
 //   pushed to, and the predicted motion E = sigma (P(t) - P(t - W)) >= motion_deg. Then, with the
 //   measured motion O = sigma (m(t) - m(t - W)):
-//     O >= f E: plausible;  O <= -f E: "moves against the valve";  else "does not follow".
+//     O >= f E: plausible;  O <= -f E (or against over its latest half): "moves against the
+//     valve";  else "does not follow".
+//   Before a whole window has passed since the valve opened (+ settle), a span of W/3 or more
+//   with O <= -2 f E already faults "moves against": an open, settled valve never lets the wheel
+//   run the other way.
 //   A reading repeated bit for bit for repeat_s while the valve is open that long (and E over it
 //   >= motion_deg) is frozen at once: a live sensor has electrical noise. With the valve closed,
 //   chattering about the dead band, at the end stop or before pressure has built, nothing is
@@ -107,9 +111,10 @@ struct SteeringEcuConfig {
   /// After opening, the time pressure needs to build and static friction to break before the
   /// wheel is judged [s].
   double plausibility_settle_s = 0.1;
-  /// A predicted closure shorter than this (a set-point dipping into the dead band for a step or
-  /// two) does not restart the open time [s].
-  double plausibility_gap_s = 0.05;
+  /// A predicted closure shorter than this (a set-point dipping into the dead band, as the
+  /// dead-band compensation's +-a jumps when the error changes sign) does not restart the open
+  /// time [s].
+  double plausibility_gap_s = 0.1;
   /// A reading repeated bit for bit this long with the valve open is a frozen sensor; 0 = off.
   double plausibility_repeat_s = 0.1;
   double max_wheel_angle_deg = 45.0;  ///< beyond this a reading is a sensor fault
@@ -229,6 +234,7 @@ class SteeringEcu {
   };
   void PredictSpool(TimeNs now, double dt_s);
   const MotionSample* SampleAtOrBefore(TimeNs t) const;
+  const MotionSample* SampleAtOrAfter(TimeNs t) const;
   std::array<std::pair<TimeNs, int>, 128> sent_{};  ///< commands sent (time, left-positive set-point)
   std::size_t sent_head_ = 0;
   double spool_ = 0.0;             ///< predicted spool position, -1..1, + = left

@@ -90,8 +90,9 @@ const std::vector<KeySource>& KeySources() {
        "rule: 0.1 s after opening for pressure build-up and break-away (SYSTEM.md 5: first motion 0.2 s after the "
        "command = 0.1 s PVED-CC reaction + about 0.1 s); with 0.05 s the loaded HIL sine's least share falls to 0.56"},
       {"ecu.plausibility_gap_s", C,
-       "rule: 50 ms: a set-point dipping into the dead band for a step or two; 100 ms lets Test 1's least share "
-       "fall to 0.55 (docs/faults.md)"},
+       "rule: 0.1 s: the set-point dips into the dead band for up to 0.1 s while the wheel tracks a sine "
+       "(the dead-band compensation jumps by 2 a as the error changes sign); with it the least share over the "
+       "thesis scenarios is 0.34 (Test 1, 0 C oil) (docs/faults.md)"},
       {"ecu.plausibility_repeat_s", C,
        "rule: 0.1 s = 10 sensor frames bit for bit identical with the valve open: a live sensor's noise (0.01 deg "
        "on a 0.01 deg wire resolution) makes that improbable; the window rule covers a noisy frozen reading"},
