@@ -81,7 +81,9 @@ const std::vector<KeySource>& KeySources() {
       {"ecu.plausibility_window_s", C,
        "rule: 0.15 s: detection (window + one period) and block land within 300 ms of the onset, with margin for "
        "a real-time process's late wake-ups (docs/faults.md)"},
-      {"ecu.plausibility_delay_s", D, "DATASHEETS.md 3: the PVED-CC's reaction (as ehpv.reaction_delay_s, 0.1 s)"},
+      {"ecu.plausibility_delay_s", C,
+       "rule: the PVED-CC's reaction as the twin has it (ehpv.reaction_delay_s, 0.1 s, fitted to the SYSTEM.md 5 "
+       "EHPV step's first motion)"},
       {"ecu.plausibility_spool_open_s", D, "DATASHEETS.md 3: T1 neutral -> max spool 177 ms (PVEDCC-TI p. 8)"},
       {"ecu.plausibility_spool_close_s", D, "DATASHEETS.md 3: T2 max -> neutral 114 ms (PVEDCC-TI p. 8)"},
       {"ecu.plausibility_open_setpoint", C,

@@ -1,6 +1,9 @@
 #include "ecu/steering_ecu.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <initializer_list>
 
 #include <gtest/gtest.h>
 
@@ -16,7 +19,15 @@ namespace {
 // A steering ECU between two virtual channels, with a test node on each to talk to it.
 class SteeringEcuFixture : public ::testing::Test {
  protected:
-  SteeringEcuFixture() : SteeringEcuFixture(SteeringEcuConfig{}) {}
+  SteeringEcuFixture() : SteeringEcuFixture(FixedWheelConfig()) {}
+  // The fixture's wheel angle is a value the tests set; it does not answer the valve. The
+  // wheel-motion plausibility check (on by default) would rightly call it frozen: it is tested
+  // with a wheel that moves, in PlausibilityFixture.
+  static SteeringEcuConfig FixedWheelConfig() {
+    SteeringEcuConfig c;
+    c.plausibility_motion_deg = 0.0;
+    return c;
+  }
   explicit SteeringEcuFixture(const SteeringEcuConfig& config)
       : bus1_(Params(kChannel1BitRate, 1)),
         bus2_(Params(kChannel2BitRate, 2)),
@@ -447,15 +458,7 @@ TEST_F(SteeringEcuFixture, SendsBlockAtOnceWhenItLosesItsChannel2Address) {
 // A wheel-angle sensor that answers the valve: `follow(measured, setpoint, dt)`.
 class PlausibilityFixture : public SteeringEcuFixture {
  protected:
-  // The check is off by default (docs/faults.md): these tests switch it on, at 3 deg with the
-  // controller's default tau_DT as the valve delay, as it was set up.
-  static SteeringEcuConfig WithPlausibility() {
-    SteeringEcuConfig c;
-    c.plausibility_motion_deg = 3.0;
-    c.plausibility_delay_s = c.controller.tau_dt_s;
-    return c;
-  }
-  PlausibilityFixture() : SteeringEcuFixture(WithPlausibility()) {}
+  PlausibilityFixture() : SteeringEcuFixture(SteeringEcuConfig{}) {}  // the defaults
   void Drive(int ms, double target, double gain) {
     for (int i = 0; i < ms; ++i, now_ += kNsPerMs) {
       if (i % 10 == 0) {
@@ -495,6 +498,126 @@ TEST_F(PlausibilityFixture, AWrongSignWheelAngleFaults) {
   Drive(400, 8.0, -1.0);
   EXPECT_EQ(ecu_.status().fault, EcuFault::kWheelAngleWrongDirection);
   EXPECT_EQ(last_command_.state, can::ValveState::kBlock);
+}
+
+// A wheel that answers the valve as a real one does, late and slower than the transform says:
+// the set-point acts after `delay_ms`, at `rate_share` of the transform's rate, up to an end
+// stop; the sensor reports `gain` times the angle plus alternating +-noise, or holds its last
+// frame (`frozen`: the same bytes). The target is a function of time.
+class WheelPlausibility : public SteeringEcuFixture {
+ protected:
+  WheelPlausibility() : SteeringEcuFixture(SteeringEcuConfig{}) {}  // the defaults
+  struct Wheel {
+    int delay_ms = 150;
+    double rate_share = 1.0;
+    double stop_deg = 29.6;
+    double gain = 1.0;
+    double noise_deg = 0.01;
+    bool frozen = false;
+  };
+  /// Runs until `until_s`; returns the time of the first fault [s], or -1.
+  template <class Target>
+  double Drive(double until_s, Target target, const Wheel& w) {
+    double fault_at = -1.0;
+    for (; ToSeconds(now_) < until_s; now_ += kNsPerMs) {
+      const int ms = static_cast<int>(now_ / kNsPerMs);
+      if (ms % 10 == 0) {
+        tester1_.Send(can::Encode(can::TargetAngle{true, target(ToSeconds(now_))}), now_);
+        if (!w.frozen) reported_ = w.gain * angle_ + ((ms / 10) % 2 ? w.noise_deg : -w.noise_deg);
+        tester2_.Send(can::Encode(can::SteeredWheelAngle{reported_}), now_);
+      }
+      bus1_.AdvanceTo(now_);
+      bus2_.AdvanceTo(now_);
+      ecu_.Tick(now_);
+      if (fault_at < 0 && ecu_.status().state == EcuState::kFault) fault_at = ToSeconds(now_);
+      history_[ms % history_.size()] = ecu_.status().setpoint;
+      const int sp = history_[(ms + history_.size() - static_cast<std::size_t>(w.delay_ms)) % history_.size()];
+      const double mag = std::abs(sp);
+      const double rate = mag > 35.0 ? w.rate_share * std::log(mag / 32.569) / 0.0408 : 0.0;
+      angle_ = std::clamp(angle_ + (sp > 0 ? rate : -rate) * 1e-3, -w.stop_deg, w.stop_deg);
+    }
+    return fault_at;
+  }
+  std::array<int, 1000> history_{};
+  double angle_ = 0.0;
+  double reported_ = 0.0;
+};
+
+TEST_F(WheelPlausibility, AWheelThatFollowsLateAndAtAQuarterOfTheTransformsRateRaisesNoFault) {
+  Wheel w;
+  w.delay_ms = 250;
+  w.rate_share = 0.25;
+  EXPECT_LT(Drive(8.0, [](double t) { return std::fmod(t, 2.0) < 1.0 ? 6.0 : -6.0; }, w), 0.0);
+  EXPECT_EQ(ecu_.status().state, EcuState::kActive);
+}
+
+TEST_F(WheelPlausibility, ASetPointThatFlipsSignEvery50MsRaisesNoFault) {
+  // A GNSS-noisy straight: the target jumps about the wheel, the set-point chatters.
+  Wheel w;
+  w.delay_ms = 200;
+  w.rate_share = 0.5;
+  EXPECT_LT(Drive(6.0, [](double t) { return std::fmod(t, 0.1) < 0.05 ? 0.8 : -0.8; }, w), 0.0);
+}
+
+TEST_F(WheelPlausibility, AWheelHeldAtItsEndStopWithTheValveOpenRaisesNoFault) {
+  Wheel w;
+  w.noise_deg = 0.0;  // at the stop the reading repeats bit for bit: still no fault
+  EXPECT_LT(Drive(4.0, [](double) { return 30.0; }, w), 0.0);
+  EXPECT_NEAR(angle_, 29.6, 1e-9);
+  EXPECT_GT(ecu_.status().setpoint, 0) << "the valve still pushes against the stop";
+}
+
+TEST_F(WheelPlausibility, AReadingFrozenBitForBitWhileTheWheelMovesFaultsWithin150Ms) {
+  Wheel w;
+  const auto ramp = [](double t) { return std::min(10.0 * t, 25.0); };
+  ASSERT_LT(Drive(1.2, ramp, w), 0.0);
+  w.frozen = true;
+  const double fault_at = Drive(1.8, ramp, w);
+  EXPECT_EQ(ecu_.status().fault, EcuFault::kWheelAngleFrozen);
+  EXPECT_GT(fault_at, 1.2);
+  EXPECT_LT(fault_at - 1.2, 0.25) << "within 300 ms, less the block frame's allowance and a period";
+  EXPECT_EQ(last_command_.state, can::ValveState::kBlock);
+}
+
+TEST_F(WheelPlausibility, ANoisyReadingThatNoLongerMovesFaultsWithinAWindow) {
+  // A sensor come loose from the king pin: a constant plus its noise, never bit for bit equal.
+  Wheel w;
+  const auto ramp = [](double t) { return std::min(10.0 * t, 25.0); };
+  ASSERT_LT(Drive(1.2, ramp, w), 0.0);
+  w.gain = 0.0;
+  const double fault_at = Drive(1.8, ramp, w);
+  EXPECT_EQ(ecu_.status().fault, EcuFault::kWheelAngleFrozen);
+  EXPECT_LT(fault_at - 1.2, 0.25) << "within 300 ms, less the block frame's allowance and a period";
+}
+
+TEST_F(WheelPlausibility, AWrongSignReadingAwayFromTheCentreFaultsWithin300Ms) {
+  Wheel w;
+  const auto ramp = [](double t) { return std::min(10.0 * t, 25.0); };
+  ASSERT_LT(Drive(1.2, ramp, w), 0.0);
+  ASSERT_GT(angle_, 5.0);
+  w.gain = -1.0;
+  const double fault_at = Drive(1.8, ramp, w);
+  EXPECT_EQ(ecu_.status().fault, EcuFault::kWheelAngleWrongDirection);
+  EXPECT_LT(fault_at - 1.2, 0.28);
+}
+
+TEST_F(WheelPlausibility, EverySpanOfTheCheckIsRangeCheckedNamingItsKey) {
+  for (const auto& [key, set] : std::initializer_list<std::pair<const char*, void (*)(SteeringEcuConfig&)>>{
+           {"ecu.plausibility_window_s", [](SteeringEcuConfig& c) { c.plausibility_window_s = 2.0; }},
+           {"ecu.plausibility_delay_s", [](SteeringEcuConfig& c) { c.plausibility_delay_s = -0.1; }},
+           {"ecu.plausibility_spool_open_s", [](SteeringEcuConfig& c) { c.plausibility_spool_open_s = 0.0; }},
+           {"ecu.plausibility_open_setpoint", [](SteeringEcuConfig& c) { c.plausibility_open_setpoint = 300.0; }},
+           {"ecu.plausibility_gap_s", [](SteeringEcuConfig& c) { c.plausibility_gap_s = 1.0; }},
+           {"ecu.plausibility_repeat_s", [](SteeringEcuConfig& c) { c.plausibility_repeat_s = 0.6; }}}) {
+    SteeringEcuConfig c;
+    set(c);
+    try {
+      c.Validate();
+      ADD_FAILURE() << key << " accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(SteeringEcuConfigTest, ATimeoutShorterThanTheReactionTimeIsRejectedNamingTheKey) {
