@@ -27,7 +27,7 @@ TOML
 ONSET=2.5      # plant time; a zero crossing of the sine: the wheel is moving
 BASE=23100
 fail=0
-printf '%-22s %10s  %-5s %s\n' case "block ms" ok "ECU's last status / plant"
+printf '%-22s %10s  %-5s %9s  %s\n' case "block ms" ok "late ms" "ECU's last status / plant"
 run_case() {
   local id=$1 how=$2 port=$BASE
   BASE=$((BASE + 10))
@@ -59,9 +59,15 @@ run_case() {
   ms=$(printf '%s' "$json" | python3 -c 'import json,sys; v=json.load(sys.stdin)["valve_block"]; print("%.1f" % v["time_to_block_ms"] if "time_to_block_ms" in v and v["valve_open_at_onset"] else "-")' 2>/dev/null || echo "-")
   status=$(grep '^\[' "$WORK/$id.ecu" | tail -1 | sed 's/ target.*//')
   [ -z "$status" ] && status="(ECU printed no status: $how)"
+  # The ECU's worst wake-up lateness over the run (its schedule line): on a loaded machine a
+  # wake-up later than the 50 ms wheel-angle timeout faults the ECU before the onset.
+  local late
+  late=$(grep -o 'max [0-9]* us late' "$WORK/$id.ecu" | tail -1 | awk '{printf "%.1f", $2 / 1000}')
+  [ -z "$late" ] && late="-"
+  [ "$ms" = "-" ] && status="$status (valve not open at the onset: case invalid)"
   ok=FAIL
   if [ "$ms" != "-" ] && python3 -c "import sys; sys.exit(0 if float('$ms') <= 300.0 else 1)"; then ok=pass; else fail=1; fi
-  printf '%-22s %10s  %-5s %s\n' "$id" "$ms" "$ok" "$status"
+  printf '%-22s %10s  %-5s %9s  %s\n' "$id" "$ms" "$ok" "$late" "$status"
 }
 run_case ecu-killed KILL
 run_case ecu-hung STOP
