@@ -3,10 +3,12 @@
 //               [--log-epoch UNIX_S]
 //   ehsteer reproduce [--out DIR] [--scenarios DIR]
 //   ehsteer compare A.toml B.toml... [--set key=value]... [--out DIR]
+//   ehsteer compare --beyond [--scenarios-root DIR] [--set key=value]... [--out DIR]
 //   ehsteer identify valve --flow-lpm F [--load-n N] [--out DIR] [--scenario FILE]
 //   ehsteer identify deadtime [--method first-motion|sine-lag] [--scenario FILE] [--set key=value]...
 //   ehsteer tune-tracker [--scenario FILE] [--set key=value]... [--omega LIST] [--zeta LIST] [--json]
 //   ehsteer keys [FILE]
+//   ehsteer sweep SCENARIO --grid key=v1,v2,... [--grid ...] [--jobs N] [--shard i/n] [--out DIR]  (sweep_command.h)
 //   ehsteer bench [--json] [--seconds S] [--field-seconds S]
 //   ehsteer golden [--regenerate] [--source-dir DIR]
 //   ehsteer faults [--json] [--case ID]... [--list]
@@ -16,6 +18,7 @@
 //   ehsteer can replay FILE [--speed X | --fast] --to TRANSPORT [--interface NAME]
 //   ehsteer vt --can1 SPEC [--can2 SPEC] [--config FILE] [--listen HOST:PORT]   (vt_commands.h)
 //   ehsteer live SCENARIO [--speed X] [--listen HOST:PORT]                      (vt_commands.h)
+//   ehsteer calibrate SCENARIO | --can1 SPEC --can2 SPEC [--out DIR] [--yes] ... (calibrate_command.h)
 // Exit codes: 0 ok, 1 a run failed, 2 bad input (the message names the file, key and value).
 #include <cmath>
 #include <filesystem>
@@ -26,7 +29,9 @@
 #include <fmt/format.h>
 
 #include "apps/bench_command.h"
+#include "apps/calibrate_command.h"
 #include "apps/process_commands.h"
+#include "apps/sweep_command.h"
 #include "apps/can_commands.h"
 #include "apps/vt_commands.h"
 #include "common/error.h"
@@ -34,6 +39,7 @@
 #include "experiments/faults.h"
 #include "experiments/identify.h"
 #include "experiments/plot.h"
+#include "experiments/beyond.h"
 #include "experiments/reproduce.h"
 #include "experiments/runner.h"
 #include "experiments/scenario.h"
@@ -190,6 +196,8 @@ int main(int argc, char** argv) {
   auto* rep = app.add_subcommand("reproduce", "run every thesis scenario, print a table, write a report");
   rep->add_option("--out", rep_out, "output folder (default: out/reproduce)");
   rep->add_option("--scenarios", rep_dir, "scenario folder (default: scenarios/thesis)");
+  bool rep_no_beyond = false;
+  rep->add_flag("--no-beyond", rep_no_beyond, "skip the \"beyond the thesis\" section (thesis vs new controllers)");
 
   auto* ident = app.add_subcommand("identify", "identify the valve transform or the dead time");
   ident->require_subcommand(1);
@@ -258,9 +266,13 @@ int main(int argc, char** argv) {
   std::vector<std::string> compare_files;
   std::string compare_out = "out/compare";
   auto* compare = app.add_subcommand("compare", "run scenarios side by side: RMS table, bar chart, overhead view");
+  bool compare_beyond = false;
+  std::string compare_root = "scenarios";
   compare->add_option("scenarios", compare_files, "two or more scenario files (e.g. the -eps and -ehpv of a test)")
-      ->required()
       ->check(CLI::ExistingFile);
+  compare->add_flag("--beyond", compare_beyond,
+                    "the issue-12 table: thesis controllers versus the new ones (scenarios/thesis vs scenarios/beyond)");
+  compare->add_option("--scenarios-root", compare_root, "with --beyond: the folder holding thesis/ and beyond/ (default scenarios)");
   compare->add_option("--set", sets, "key=value applied to every scenario (repeatable)");
   compare->add_option("--out", compare_out, "output folder (default out/compare)");
 
@@ -287,6 +299,8 @@ int main(int argc, char** argv) {
 
   ehsteer::apps::CanCommands can_commands(app);
   ehsteer::apps::VtCommands vt_commands(app);
+  ehsteer::apps::CalibrateCommand calibrate_command(app);
+  ehsteer::apps::SweepCommand sweep_command(app);
 
   try {
     app.parse(argc, argv);
@@ -299,15 +313,24 @@ int main(int argc, char** argv) {
     if (*run) return CmdRun(file, sets, out, json, can_log, pcap, log_epoch_s);
     if (can_commands.Selected()) return can_commands.Run(std::cout);
     if (vt_commands.Selected()) return vt_commands.Run(std::cout);
+    if (calibrate_command.Selected()) return calibrate_command.Run(std::cout);
+    if (sweep_command.Selected()) return sweep_command.Run(std::cout, std::cerr);
     if (*rep) {
       ReproduceOptions ro;
       ro.out_dir = rep_out;
       ro.scenario_dir = rep_dir;
+      ro.beyond = !rep_no_beyond;
       return Reproduce(ro, std::cout) == 0 ? 0 : 1;
     }
     if (*iv) return CmdIdentifyValve(flow, load_n, file, sets, out, json);
     if (*golden) return RunGolden(golden_source, golden_regenerate, std::cout) == 0 ? 0 : 1;
+    if (*compare && compare_beyond) {
+      if (!compare_files.empty()) throw ConfigError("compare --beyond takes no scenario files (it runs its own pairs)");
+      CompareBeyond(compare_root, sets, compare_out, std::cout);
+      return 0;
+    }
     if (*compare) {
+      if (compare_files.size() < 2) throw ConfigError("compare: give at least two scenarios (or --beyond)");
       std::vector<Scenario> scs;
       for (const auto& f : compare_files) scs.push_back(LoadWithSettings(f, sets));
       CompareScenarios(scs, compare_out, std::cout);
@@ -418,6 +441,7 @@ int main(int argc, char** argv) {
         std::cout << fmt::format("realtime_factor     {:.0f}  (target >= 2000; {} s simulated in {:.3f} s)\n",
                                  j["realtime_factor"].get<double>(), bench_s, j["wall_s"].get<double>());
         std::cout << fmt::format("controller_step_ns  {:.1f}  (target <= 200)\n", j["controller_step_ns"].get<double>());
+        std::cout << fmt::format("smith_step_ns       {:.1f}  (Smith predictor, issue 12)\n", j["smith_step_ns"].get<double>());
         std::cout << fmt::format("codec_messages_per_s      {:.3g}\n", j["codec_messages_per_s"].get<double>());
         std::cout << fmt::format("virtual_bus_frames_per_s  {:.3g}\n", j["virtual_bus_frames_per_s"].get<double>());
         if (j.contains("field_realtime_factor")) {

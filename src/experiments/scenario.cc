@@ -239,6 +239,20 @@ class Registry {
           {"measured", control::LowPass::kMeasured}});
     Number("controller.low_pass_cutoff_hz", &k.low_pass_cutoff_hz, 0.01, 1000.0);
     Number("controller.target_rate_filter_s", &k.target_rate_filter_s, 0.0, 1.0);
+    // Beyond the thesis (docs/controllers.md): the controller's kind and its keys.
+    Enum("controller.kind", &k.kind, {{"thesis", control::ControllerKind::kThesis}, {"smith", control::ControllerKind::kSmith}});
+    Enum("controller.direction", &k.direction,
+         {{"thesis", control::DirectionDetection::kThesis}, {"hysteresis", control::DirectionDetection::kHysteresis}});
+    Number("controller.direction_min_band_deg", &k.direction_hysteresis.min_band_deg, 0.0, 10.0);
+    Number("controller.direction_noise_factor", &k.direction_hysteresis.noise_factor, 0.0, 100.0);
+    Number("controller.direction_noise_time_s", &k.direction_hysteresis.noise_time_s, 0.01, 100.0);
+    Number("controller.smith_dead_time_s", &k.smith_dead_time_s, 0.0, 1.0);
+    Number("controller.smith_spool_lag_s", &k.smith_spool_lag_s, 0.0, 1.0);
+    Number("controller.smith_kp_per_s", &k.smith_kp_per_s, 0.0, 100.0);
+    Number("controller.smith_ki_per_s2", &k.smith_ki_per_s2, 0.0, 100.0);
+    Number("controller.smith_integral_limit_deg_s", &k.smith_integral_limit_deg_s, 0.0, 50.0);
+    Number("controller.smith_feedforward", &k.smith_feedforward, 0.0, 2.0);
+    Number("controller.smith_accel_feedforward", &k.smith_accel_feedforward, 0.0, 2.0);
 
     Seconds("ecu.control_period_s", &c.ecu.control_period_ns, 0.01, 1.0);
     Seconds("ecu.target_timeout_s", &c.ecu.target_timeout_ns, 0.005, 10.0);
@@ -276,6 +290,15 @@ class Registry {
     Seconds("eps.control_period_s", &c.eps.control_period_ns, 0.0001, 0.1);
     Seconds("eps.latency_s", &c.eps.latency_ns, 0.0, 1.0);
     Seconds("eps.target_timeout_s", &c.eps.target_timeout_ns, 0.01, 10.0);
+    Enum("eps.controller_kind", &e.kind,
+         {{"pid", control::EpsControllerKind::kPid}, {"delay_aware", control::EpsControllerKind::kDelayAware}});
+    Number("eps.predict_horizon_s", &e.predict_horizon_s, 0.0, 2.0);
+    Number("eps.predict_filter_s", &e.predict_filter_s, 0.001, 1.0);
+    Number("eps.predict_accel", &e.predict_accel, 0.0, 2.0);
+    Number("eps.deadband_column_deg", &e.deadband_column_deg, 0.0, 45.0);
+    Number("eps.direction_min_band_deg", &e.direction.min_band_deg, 0.0, 10.0);
+    Number("eps.direction_noise_factor", &e.direction.noise_factor, 0.0, 100.0);
+    Number("eps.direction_noise_time_s", &e.direction.noise_time_s, 0.01, 100.0);
     auto& h = c.plant.hydrostatic;
     auto& mo = h.motor;
     // The module is configured for its motor and gears: these keys set the plant and the module.
@@ -424,7 +447,8 @@ class Registry {
     Enum("tracker.law", &tk.law,
          {{"chained_form", ecu::TrackingLaw::kChainedForm},
           {"pure_pursuit", ecu::TrackingLaw::kPurePursuit},
-          {"stanley", ecu::TrackingLaw::kStanley}});
+          {"stanley", ecu::TrackingLaw::kStanley},
+          {"delay_compensated", ecu::TrackingLaw::kDelayCompensated}});
     Number("tracker.kp_per_m2", &tk.chained_form.kp_per_m2, 0.0, 100.0);
     Number("tracker.kd_per_m", &tk.chained_form.kd_per_m, 0.0, 100.0);
     Number("tracker.lookahead_m", &tk.pure_pursuit.lookahead_m, 0.1, 100.0);
@@ -435,6 +459,9 @@ class Registry {
          {{"target_angle", ecu::CommandSource::kTargetAngle}, {"guidance", ecu::CommandSource::kGuidance}});
     Seconds("tracker.gnss_timeout_s", &tk.gnss_timeout_ns, 0.01, 10.0);
     Number("tracker.end_margin_m", &tk.end_margin_m, 0.0, 100.0);
+    Number("tracker.prediction_s", &tk.prediction_s, -1.0, 3.0);
+    Number("tracker.max_bandwidth_rad_s", &tk.max_bandwidth_rad_per_s, 0.0, 100.0);
+    Number("tracker.crab_window_s", &tk.crab_window_s, 0.0, 5.0);
     Integer("repetitions", &s_.repetitions, 1, 100);
   }
 
