@@ -59,9 +59,9 @@ int CmdRun(const std::string& file, const std::vector<std::string>& sets, const 
   Scenario s = LoadWithSettings(file, sets);
   // Opened after the scenario is known to be good, so a bad scenario leaves no empty files.
   ehsteer::apps::RunRecorder recorder(can_log, pcap, log_epoch_s);
-  for (auto* sink : recorder.Sinks()) s.sim.sinks.push_back(sink);
   RunOptions ro;
   ro.out_dir = out;
+  ro.frame_sinks = recorder.Sinks();
   if (s.sim.duration_s >= 30.0 && !json) {
     const bool path = s.sim.field.enabled && s.sim.field.path.kind != sim::PathKind::kNone;
     ro.progress = path ? sim::ProgressFn([](double done, double) {
@@ -132,13 +132,13 @@ int CmdIdentifyValve(double flow, double load_n, const std::string& file,
   try {
     PlotSpec spec;
     spec.csv_path = base + ".csv";
-    spec.time_column = 2;
+    spec.time_column = "rate_deg_s";
     spec.xlabel = "steady steering rate (deg/s)";
     spec.title = fmt::format("Inverse valve transform at {:.1f} L/min, load {:.0f} N (twin)", flow, load_n);
     spec.output_path = base + ".svg";
     spec.panels.push_back({"", "set-point (of 250)",
-                           {{"measured on the twin", 1, "x1y1", "points pointtype 7"},
-                            {"fit a exp(b rate)", 3, "x1y1", "lines"}},
+                           {{"measured on the twin", "setpoint", "x1y1", "points pointtype 7"},
+                            {"fit a exp(b rate)", "fit_setpoint", "x1y1", "lines"}},
                            ""});
     RenderPlot(spec);
   } catch (const std::exception& e) {

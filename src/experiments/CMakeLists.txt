@@ -1,7 +1,7 @@
 # One library: the scenario loader needs the key sources (ledger) and the dead-time methods
 # (identify), so the fuzz harness of the loader links the whole of it.
 add_library(ehsteer_experiments STATIC
-  metrics.cc plot.cc report.cc scenario.cc identify.cc runner.cc reproduce.cc golden.cc
+  metrics.cc plot.cc report.cc scenario.cc identify.cc runner.cc run_metrics.cc artefacts.cc reproduce.cc golden.cc
   key_sources.cc ledger.cc faults.cc tune_tracker.cc)
 target_link_libraries(ehsteer_experiments PUBLIC ehsteer_sim nlohmann_json::nlohmann_json
                       PRIVATE PkgConfig::TOMLPP)

@@ -112,7 +112,6 @@ double IdentifyDeadTime(const sim::SimConfig& base, DeadTimeMethod method) {
   sim::SimConfig c = base;
   c.name = base.name + " (dead-time identification, " + ToString(method) + ")";
   c.system = sim::SteeringSystem::kEhpv;
-  c.sinks.clear();
   c.target = sim::TargetProfile{};
   c.target.offset_deg = base.initial_angle_deg;
   c.ecu.controller.dead_time = false;

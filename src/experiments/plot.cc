@@ -16,6 +16,9 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "common/error.h"
 
@@ -64,8 +67,35 @@ void RequireSize(std::string_view field, int px) {
   if (px <= 0) ThrowConfigError(field, fmt::format("{}", px), "must be > 0");
 }
 
-void RequireColumn(std::string_view field, int column) {
-  if (column < 1) ThrowConfigError(field, fmt::format("{}", column), "must be >= 1 (1-based)");
+// The column names of a CSV's header row (its first line), split at commas.
+std::vector<std::string> CsvHeader(const std::string& csv_path) {
+  std::ifstream in(csv_path);
+  std::string line;
+  if (!in || !std::getline(in, line)) return {};
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  std::vector<std::string> names;
+  std::size_t from = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', from);
+    names.push_back(line.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
+    if (comma == std::string::npos) break;
+    from = comma + 1;
+  }
+  return names;
+}
+
+// The 1-based position of the column `name` in `header` (of csv_path); ConfigError naming the
+// spec field, the name and the file when the header has no such column.
+int ColumnNumber(std::string_view field, const std::string& name, const std::vector<std::string>& header,
+                 const std::string& csv_path) {
+  const auto it = std::find(header.begin(), header.end(), name);
+  if (name.empty() || it == header.end()) {
+    std::string known;
+    for (const auto& h : header) known += (known.empty() ? "" : ", ") + h;
+    ThrowConfigError(field, GnuplotString(name),
+                     fmt::format("is not a column of {} (its header: {})", csv_path, known));
+  }
+  return static_cast<int>(it - header.begin()) + 1;
 }
 
 void RequireStyle(std::string_view field, const std::string& style) {
@@ -229,11 +259,13 @@ bool GnuplotAvailable() {
 std::string BuildPlotScript(const PlotSpec& spec) {
   RequireOutputPath(spec.output_path);
   RequireCsv("csv_path", spec.csv_path);
-  RequireColumn("time_column", spec.time_column);
+  const std::vector<std::string> header = CsvHeader(spec.csv_path);
+  const int time_column = ColumnNumber("time_column", spec.time_column, header, spec.csv_path);
   RequireSize("width_px", spec.width_px);
   RequireSize("height_px_per_panel", spec.height_px_per_panel);
   if (spec.panels.empty()) ThrowConfigError("panels.size()", "0", "needs at least one panel");
   bool any_y2 = false;
+  std::vector<std::vector<int>> columns(spec.panels.size());  // of each panel's lines, 1-based
   for (std::size_t p = 0; p < spec.panels.size(); ++p) {
     const PlotPanel& panel = spec.panels[p];
     if (panel.lines.empty()) {
@@ -242,7 +274,7 @@ std::string BuildPlotScript(const PlotSpec& spec) {
     for (std::size_t l = 0; l < panel.lines.size(); ++l) {
       const Line& line = panel.lines[l];
       const std::string field = fmt::format("panels[{}].lines[{}]", p, l);
-      RequireColumn(field + ".column", line.column);
+      columns[p].push_back(ColumnNumber(field + ".column", line.column, header, spec.csv_path));
       RequireStyle(field + ".style", line.style);
       if (line.axes != "x1y1" && line.axes != "x1y2") {
         ThrowConfigError(field + ".axes", GnuplotString(line.axes), "must be \"x1y1\" or \"x1y2\"");
@@ -282,8 +314,9 @@ std::string BuildPlotScript(const PlotSpec& spec) {
     for (std::size_t l = 0; l < panel.lines.size(); ++l) {
       const Line& line = panel.lines[l];
       if (l > 0) s += ", \\\n     ";
-      s += fmt::format("{} skip 1 using {}:{} axes {} with {} title {}", csv, spec.time_column,
-                       line.column, line.axes, line.style, GnuplotString(line.column_label));
+      s += fmt::format("{} skip 1 using {}:{} axes {} with {} title {}", csv, time_column,
+                       columns[static_cast<std::size_t>(p)][l], line.axes, line.style,
+                       GnuplotString(line.column_label));
     }
     s += "\n";
   }
@@ -296,17 +329,20 @@ std::string BuildXYScript(const XYPlotSpec& spec) {
   RequireSize("width_px", spec.width_px);
   RequireSize("height_px", spec.height_px);
   if (spec.lines.empty()) ThrowConfigError("lines.size()", "0", "needs at least one line");
+  std::vector<std::pair<int, int>> columns;  // (x, y) of each line, 1-based
   for (std::size_t l = 0; l < spec.lines.size(); ++l) {
     const XYLine& line = spec.lines[l];
     const std::string field = fmt::format("lines[{}]", l);
-    RequireColumn(field + ".x_column", line.x_column);
-    RequireColumn(field + ".y_column", line.y_column);
     RequireStyle(field + ".style", line.style);
     if (line.csv_path.empty()) {
       RequireCsv("csv_path", spec.csv_path);
     } else {
       RequireCsv(field + ".csv_path", line.csv_path);
     }
+    const std::string& csv = line.csv_path.empty() ? spec.csv_path : line.csv_path;
+    const std::vector<std::string> header = CsvHeader(csv);
+    columns.emplace_back(ColumnNumber(field + ".x_column", line.x_column, header, csv),
+                         ColumnNumber(field + ".y_column", line.y_column, header, csv));
   }
 
   std::string s = Header(spec.output_path);
@@ -325,7 +361,7 @@ std::string BuildXYScript(const XYPlotSpec& spec) {
     if (l > 0) s += ", \\\n     ";
     const std::string& csv = line.csv_path.empty() ? spec.csv_path : line.csv_path;
     s += fmt::format("{} skip 1 using {}:{} with {} title {}", GnuplotString(AbsolutePath(csv)),
-                     line.x_column, line.y_column, line.style, GnuplotString(line.label));
+                     columns[l].first, columns[l].second, line.style, GnuplotString(line.label));
   }
   s += "\nset output\n";
   return s;

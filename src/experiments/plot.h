@@ -1,7 +1,10 @@
 // Plots of experiment outputs, rendered by gnuplot (this module only writes gnuplot scripts).
 //
-// Inputs: a CSV file with one header row and numeric columns (1-based column numbers, as in
-// gnuplot's `using`), and a spec naming the columns to draw. Outputs: the image at output_path,
+// Inputs: a CSV file with one header row of comma-separated column names and numeric columns,
+// and a spec naming the columns to draw BY NAME: each name is looked up in the CSV's header when
+// the script is built (the script then addresses the column by its position, as gnuplot's
+// `using` does), so a change of the CSV's column order cannot draw the wrong signal; a name the
+// header does not hold is a ConfigError naming the spec field, the name and the CSV. Outputs: the image at output_path,
 // format chosen by its extension (.svg -> gnuplot `svg` terminal, .png -> `pngcairo`), and the
 // script that drew it at `<output_path>.gp`, so a plot can be re-rendered or tweaked by hand with
 // `gnuplot <output_path>.gp`. Paths inside the script are absolute.
@@ -37,7 +40,7 @@ inline constexpr std::string_view kGnuplotCommand = "gnuplot";
 
 struct Line {
   std::string column_label{};   // legend entry
-  int column = 0;               // 1-based CSV column of the values
+  std::string column{};         // name of the CSV column of the values (its header)
   std::string axes = "x1y1";    // "x1y1" (left y axis) or "x1y2" (right y axis)
   std::string style = "lines";  // gnuplot `with` clause
 };
@@ -51,7 +54,7 @@ struct PlotPanel {
 
 struct PlotSpec {
   std::string csv_path{};
-  int time_column = 1;  // 1-based CSV column of the time, the shared x axis
+  std::string time_column = "time_s";  // name of the CSV column of the shared x axis
   std::string xlabel = "time (s)";
   std::vector<PlotPanel> panels{};
   std::string output_path{};  // .svg or .png
@@ -62,8 +65,8 @@ struct PlotSpec {
 
 struct XYLine {
   std::string label{};  // legend entry
-  int x_column = 0;     // 1-based CSV columns
-  int y_column = 0;
+  std::string x_column{};  // names of the CSV columns (the header of this line's CSV)
+  std::string y_column{};
   std::string style = "lines";
   std::string csv_path{};  // empty: XYPlotSpec::csv_path (a reference path may live elsewhere)
 };

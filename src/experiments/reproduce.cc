@@ -123,14 +123,15 @@ std::string IdentifyValveForReport(const std::string& out_dir, const sim::SimCon
   out.close();
   PlotSpec spec;
   spec.csv_path = csv;
+  spec.time_column = "setpoint";
   spec.xlabel = "set-point (of 250)";
   spec.title = "Steady steering rate versus set-point (twin, open loop)";
   spec.output_path = (std::filesystem::path(out_dir) / "valve-identification.svg").string();
   spec.panels.push_back({"", "steering rate (deg/s)",
-                         {{"9.5 L/min", 2, "x1y1", "linespoints"},
-                          {"14.5 L/min", 3, "x1y1", "linespoints"},
-                          {"19.3 L/min", 4, "x1y1", "linespoints"},
-                          {"thesis fit (19.3 L/min)", 5, "x1y1", "lines dashtype 2"}},
+                         {{"9.5 L/min", "rate_9.5_lpm", "x1y1", "linespoints"},
+                          {"14.5 L/min", "rate_14.5_lpm", "x1y1", "linespoints"},
+                          {"19.3 L/min", "rate_19.3_lpm", "x1y1", "linespoints"},
+                          {"thesis fit (19.3 L/min)", "thesis_fit_rate", "x1y1", "lines dashtype 2"}},
                          ""});
   try {
     RenderPlot(spec);
@@ -335,10 +336,10 @@ std::vector<std::string> CompareScenarios(const std::vector<Scenario>& scenarios
     xy.output_path = (fs::path(out_dir) / "compare-overhead.svg").string();
     xy.csv_path = runs.front().csv_path;
     if (runs.front().doc["outputs"].contains("path_csv")) {
-      xy.lines.push_back({"path", 2, 3, "lines lw 3 lc rgb \"#bbbbbb\"",
+      xy.lines.push_back({"path", "x_m", "y_m", "lines lw 3 lc rgb \"#bbbbbb\"",
                           runs.front().doc["outputs"]["path_csv"].get<std::string>()});
     }
-    for (std::size_t i = 0; i < runs.size(); ++i) xy.lines.push_back({names[i], 15, 16, "lines", runs[i].csv_path});
+    for (std::size_t i = 0; i < runs.size(); ++i) xy.lines.push_back({names[i], "x_m", "y_m", "lines", runs[i].csv_path});
     PlotXY(xy);
     plots.push_back(xy.output_path);
   }

@@ -1,21 +1,22 @@
-// Runs one scenario end to end: (identify tau_DT when the scenario does not set it) -> closed
-// loop on the twin -> time-series CSV, plot (gnuplot SVG), metrics JSON.
-//
-// Metric names (inside "metrics", null where a metric does not apply to the test):
-//   rms_angle_error_deg, first_motion_s, pressure_onset_s, settle_s, steady_state_error_pct,
-//   lag_s, max_stall_after_reversal_s, mean_stall_after_reversal_s, peak_load_n, p95_load_n,
-//   bus_load_ch1_pct, bus_load_ch2_pct, rms_tracking_error_straight_m,
-//   rms_tracking_error_curve_m. Definitions: docs/metrics.md.
+// Runs one scenario end to end, in three parts:
+//   run:       calibration (identify tau_DT when the scenario does not set it, size the HIL
+//              orifice from a peak load), then the repetitions on the twin (this file);
+//   metrics:   each repetition's metrics and their mean and spread (experiments/run_metrics.h,
+//              which lists the metric names; definitions: docs/metrics.md);
+//   artefacts: time-series CSV, plots (gnuplot SVG), the JSON document (experiments/artefacts.h).
 // A scenario with repetitions = n runs n times with moved seeds: "metrics" is the mean over the
 // runs, "metrics_spread" their sample standard deviation, "repetitions" each run's metrics.
+// The observers of a run (frame sinks, progress) come in RunOptions, never in the scenario.
 #pragma once
 
-#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "can/frame_sink.h"
+#include "experiments/artefacts.h"
+#include "experiments/run_metrics.h"
 #include "experiments/scenario.h"
 #include "guidance/path.h"
 
@@ -24,7 +25,9 @@ namespace ehsteer::experiments {
 struct RunOptions {
   std::string out_dir = "out";
   bool plots = true;
-  sim::ProgressFn progress;
+  sim::ProgressFn progress;  ///< (simulated seconds over all repetitions, their most)
+  /// See every frame of the first repetition (CAN logs, captures); must outlive the call.
+  std::vector<can::FrameSink*> frame_sinks;
 };
 
 struct RunOutput {
@@ -37,32 +40,6 @@ struct RunOutput {
   sim::SimResult result;  ///< of the first repetition (wall_time_s: all repetitions)
 };
 
-/// The file-name stem of a run's outputs: `name` with every byte outside [A-Za-z0-9._+-]
-/// (slashes, NUL, spaces, control and non-ASCII bytes) replaced by '_', a leading '.' by '_'
-/// ("..", ".hidden"), at most 100 bytes, "unnamed" when empty. It never holds a '/' or
-/// names "." or "..", so <out_dir>/<stem>.* stays inside out_dir whatever the scenario's name.
-std::string OutputStem(const std::string& name);
-/// A metric as a number scaled by k, NaN when it is null (plots draw no bar for NaN).
-double MetricOrNan(const nlohmann::json& value, double k = 1.0);
-/// The metrics of a run that were computed while its rows streamed by (RunScenario's long-run
-/// path): exact, the same sums the batch functions form, in the same order.
-struct StreamedMetrics {
-  bool have_target = true;     ///< every target sample finite
-  double rms_sum_sq = 0.0;     ///< sum of (target - measured)^2 from the metrics window on
-  std::size_t rms_samples = 0;
-  double peak_load_n = 0.0;    ///< max |load_n|
-  std::optional<double> p95_load_n;  ///< 95th percentile of |load_n| from the metrics window on
-};
-/// Metrics from `series` (it needs only the columns the test's metrics read when `streamed`
-/// supplies the RMS error and the peak load). A non-finite load or measured angle (the model
-/// diverged) throws std::runtime_error naming the column and the time.
-nlohmann::json ComputeMetricsOf(const Scenario& scenario, const sim::SimResult& result,
-                                const sim::SimSeries& series, const StreamedMetrics* streamed,
-                                const guidance::Path* path);
-/// Metrics of a finished run of `scenario`. `path`: the scenario's reference path when the caller
-/// has built it already (nullptr: built here when the scenario has one).
-nlohmann::json ComputeMetrics(const Scenario& scenario, const sim::SimResult& result,
-                              const guidance::Path* path = nullptr);
 /// Runs and writes <out_dir>/<OutputStem(name)>.csv, .svg, .json; runs without a field stream
 /// their rows (the CSV is written as the run goes, memory stays flat for a constant target) and
 /// a run of more than 20 000 rows is plotted from a decimated copy, <name>-plot.csv; the JSON holds "scenario", "file",
@@ -71,11 +48,9 @@ nlohmann::json ComputeMetrics(const Scenario& scenario, const sim::SimResult& re
 RunOutput RunScenario(Scenario scenario, const RunOptions& options);
 /// The scenario's tau_DT: as given, or identified on the same twin (SYSTEM.md 6).
 double ResolveDeadTime(Scenario& scenario);
-/// A HIL load given as a peak: the orifice area that makes the run's measured peak load the
-/// wanted one, found as the thesis did on the rig - run, read the force peak, re-set the
-/// orifice (F ~ 1/Apv^2, so Apv *= sqrt(F_measured / F_wanted)) - starting from the area that
-/// gives the peak at the target's nominal peak speed. Sets load.orifice_area_mm2; returns it.
-/// Runs the closed loop up to 8 times; stops within 3 % of the wanted peak.
+/// A HIL load given as a peak: the orifice area that gives the wanted peak load at the target's
+/// nominal peak piston speed (the orifice law, SYSTEM.md 4.4; no run). Sets
+/// load.orifice_area_mm2 and returns it; any other load is returned unchanged.
 double ResolveLoadOrifice(Scenario& scenario);
 
 }  // namespace ehsteer::experiments

@@ -49,14 +49,12 @@ TrackerTuneResult TuneTracker(const Scenario& scenario, const TrackerTuneOptions
       sc.sim.field.tracker.chained_form.kd_per_m = pt.kd_per_m;
       double sum = 0.0;
       for (int i = 0; i < sc.repetitions; ++i) {
-        sim::SimConfig c = RepetitionConfig(sc, i);
-        c.sinks.clear();
+        const sim::SimConfig c = RepetitionConfig(sc, i);
         const auto r = sim::RunSimulation(c);
         sum += ComputeMetrics(sc, r, &path)["rms_tracking_error_straight_m"].get<double>();
       }
       pt.rms_straight_m = sum / sc.repetitions;
       sim::SimConfig c = RepetitionConfig(sc, 0);
-      c.sinks.clear();
       c.field.initial_lateral_m = options.offset_m;
       const auto r = sim::RunSimulation(c);
       const auto te = guidance::ComputeTrackingError(path, r.series.x_m, r.series.y_m);

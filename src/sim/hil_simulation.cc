@@ -312,12 +312,21 @@ void HilRig::Log(TimeNs now, SimSeries& s) const {
 }
 
 SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress, SeriesSink* rows) {
+  SimObservers observers;
+  observers.progress = progress;
+  observers.rows = rows;
+  return RunSimulation(config, observers);
+}
+
+SimResult RunSimulation(const SimConfig& config, const SimObservers& observers) {
   // The configuration is validated by the rig below (and by the scenario loader before that).
   const auto wall_start = std::chrono::steady_clock::now();
+  const ProgressFn& progress = observers.progress;
+  SeriesSink* const rows = observers.rows;
   SimResult result;
   can::VirtualBus bus1(ChannelParams(1));
   can::VirtualBus bus2(ChannelParams(2));
-  for (auto* sink : config.sinks) {
+  for (auto* sink : observers.frame_sinks) {
     bus1.AddSink(sink);
     bus2.AddSink(sink);
   }

@@ -63,8 +63,6 @@ struct SimConfig {
   /// When the steering ECU's 10 ms control grid starts relative to the sensor's sampling grid
   /// (unsynchronised ECUs): its control step sees a wheel-angle sample this old [s].
   double ecu_phase_s = 0.001;
-  /// Extra sinks that see every delivered frame (channel 1 and 2): loggers, pcap writers.
-  std::vector<can::FrameSink*> sinks;
 
   void Validate() const;
 };
@@ -199,8 +197,21 @@ can::VirtualBusParams ChannelParams(int channel);
 /// Called every simulated second with (simulated seconds done, total).
 using ProgressFn = std::function<void(double, double)>;
 
+/// What watches a run while it goes; none of it changes the run. Kept apart from SimConfig,
+/// which is plain data (it can be copied, compared and printed).
+struct SimObservers {
+  /// Sinks that see every delivered frame (channel 1 and 2): loggers, pcap writers. They must
+  /// outlive the run.
+  std::vector<can::FrameSink*> frame_sinks;
+  /// Called every simulated second with (simulated seconds done, total).
+  ProgressFn progress;
+  /// nullptr keeps every row in SimResult::series; otherwise they go to rows (SeriesSink).
+  SeriesSink* rows = nullptr;
+};
+
 /// Runs one closed-loop simulation. Throws ConfigError for a bad configuration (before running).
-/// `rows`: nullptr keeps every row in SimResult::series; otherwise they go to rows (above).
+SimResult RunSimulation(const SimConfig& config, const SimObservers& observers);
+/// The same with a progress callback and a row sink only (no frame sinks).
 SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress = {},
                         SeriesSink* rows = nullptr);
 

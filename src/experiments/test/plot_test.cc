@@ -48,8 +48,8 @@ class PlotTest : public ::testing::Test {
     spec.panels = {
         PlotPanel{"Steered angle",
                   "angle (deg)",
-                  {Line{"target", 2}, Line{"measured", 3, "x1y1", "lines lw 2"}}},
-        PlotPanel{"Chamber pressure", "p (bar)", {Line{"p_A", 4, "x1y2"}}, "p right (bar)"},
+                  {Line{"target", "target_deg"}, Line{"measured", "angle_deg", "x1y1", "lines lw 2"}}},
+        PlotPanel{"Chamber pressure", "p (bar)", {Line{"p_A", "p_a_bar", "x1y2"}}, "p right (bar)"},
     };
     spec.output_path = (dir_ / output_name).string();
     return spec;
@@ -99,7 +99,7 @@ TEST_F(PlotTest, PlotXYWritesSvgWithEqualAxes) {
   XYPlotSpec spec;
   spec.csv_path = csv_;
   spec.title = "Path";
-  spec.lines = {XYLine{"tractor", 5, 6}};
+  spec.lines = {XYLine{"tractor", "x_m", "y_m"}};
   spec.output_path = (dir_ / "path.svg").string();
   PlotXY(spec);
   EXPECT_NE(ReadFile(spec.output_path).find("<svg"), std::string::npos);
@@ -171,10 +171,48 @@ TEST_F(PlotTest, RejectsStyleThatCouldInjectCommands) {
   EXPECT_THROW(BuildPlotScript(spec), ConfigError);
 }
 
-TEST_F(PlotTest, RejectsZeroBasedColumn) {
+TEST_F(PlotTest, LooksColumnsUpByNameInTheCsvHeader) {
   PlotSpec spec = TwoPanelSpec("step.svg");
-  spec.panels[1].lines[0].column = 0;
+  const std::string script = BuildPlotScript(spec);
+  EXPECT_NE(script.find("skip 1 using 1:2 axes x1y1"), std::string::npos) << script;  // target_deg
+  EXPECT_NE(script.find("skip 1 using 1:4 axes x1y2"), std::string::npos) << script;  // p_a_bar
+  // The same names find the same signals in a CSV whose columns come in another order.
+  const std::string reordered = (dir_ / "reordered.csv").string();
+  {
+    std::ofstream out(reordered);
+    out << "p_a_bar,angle_deg,time_s,target_deg\n1,2,0,3\n2,3,1,4\n";
+  }
+  spec.csv_path = reordered;
+  const std::string again = BuildPlotScript(spec);
+  EXPECT_NE(again.find("skip 1 using 3:4 axes x1y1"), std::string::npos) << again;
+  EXPECT_NE(again.find("skip 1 using 3:1 axes x1y2"), std::string::npos) << again;
+  XYPlotSpec xy;
+  xy.csv_path = csv_;
+  xy.lines = {XYLine{"tractor", "x_m", "y_m"}};
+  xy.output_path = (dir_ / "xy.svg").string();
+  EXPECT_NE(BuildXYScript(xy).find("skip 1 using 5:6 with"), std::string::npos);
+}
+
+TEST_F(PlotTest, RejectsUnknownColumnNamingItAndTheCsv) {
+  PlotSpec spec = TwoPanelSpec("step.svg");
+  spec.panels[1].lines[0].column = "p_c_bar";
+  try {
+    BuildPlotScript(spec);
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("panels[1].lines[0].column"), std::string::npos) << message;
+    EXPECT_NE(message.find("p_c_bar"), std::string::npos) << message;
+    EXPECT_NE(message.find("run.csv"), std::string::npos) << message;
+  }
+  spec = TwoPanelSpec("step.svg");
+  spec.time_column = "t";
   EXPECT_THROW(BuildPlotScript(spec), ConfigError);
+  XYPlotSpec xy;
+  xy.csv_path = csv_;
+  xy.lines = {XYLine{"tractor", "x_m", "north_m"}};
+  xy.output_path = (dir_ / "xy.svg").string();
+  EXPECT_THROW(BuildXYScript(xy), ConfigError);
 }
 
 TEST_F(PlotTest, BarChartRejectsValuesNotMatchingSeries) {
@@ -231,7 +269,7 @@ TEST_F(PlotTest, HostileTextInNamesTitlesLabelsAndPathsRunsNothing) {
     xy.title = bad;
     xy.xlabel = bad;
     xy.ylabel = bad;
-    xy.lines = {XYLine{bad, 5, 6}};
+    xy.lines = {XYLine{bad, "x_m", "y_m"}};
     xy.output_path = (folder / "xy.svg").string();
     EXPECT_NO_THROW(PlotXY(xy));
 

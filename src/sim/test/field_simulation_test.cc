@@ -57,8 +57,9 @@ class Census : public can::FrameSink {
 TEST(FieldSimulationTest, Test2DrivesTheLineToItsEndOverTheBus) {
   auto c = Field(SteeringSystem::kEhpv, PathKind::kTest2, 5.5);
   Census census;
-  c.sinks.push_back(&census);
-  const auto r = RunSimulation(c);
+  SimObservers observers;
+  observers.frame_sinks.push_back(&census);
+  const auto r = RunSimulation(c, observers);
   EXPECT_TRUE(r.path_completed);
   // 100 m at 5.5 km/h = 65.5 s (the tracker stops 5 cm before the end).
   EXPECT_NEAR(r.duration_s, 100.0 / (5.5 / 3.6), 1.0);
@@ -205,8 +206,9 @@ TEST(FieldSimulationTest, TheSteerReadyInterfaceTracksThePathToo) {
   c.ecu.command_source = ecu::CommandSource::kGuidance;
   c.field.tracker.output = ecu::CommandSource::kGuidance;
   Census census;
-  c.sinks.push_back(&census);
-  const auto r = RunSimulation(c);
+  SimObservers observers;
+  observers.frame_sinks.push_back(&census);
+  const auto r = RunSimulation(c, observers);
   EXPECT_TRUE(r.path_completed);
   EXPECT_EQ(census.Count(1, 0x600), 0);
   EXPECT_NEAR(census.Count(1, 44288u), 10.0 * r.duration_s, 10.0);
