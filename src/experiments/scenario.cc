@@ -271,11 +271,11 @@ class Registry {
     Seconds("eps.target_timeout_s", &c.eps.target_timeout_ns, 0.01, 10.0);
     auto& h = c.plant.hydrostatic;
     auto& mo = h.motor;
-    // The module is configured for its motor and gears: these keys set the plant and the module.
-    Number("eps.motor_peak_torque_nm", &mo.peak_torque_nm, 0.001, 100.0, [&c] { c.eps.controller.peak_torque_nm = c.plant.hydrostatic.motor.peak_torque_nm; });
-    Number("eps.motor_continuous_torque_nm", &mo.continuous_torque_nm, 0.001, 100.0,
-           [&c] { c.eps.controller.continuous_torque_nm = c.plant.hydrostatic.motor.continuous_torque_nm; });
-    Number("eps.gear_ratio", &h.gear_ratio, 0.1, 1000.0, [&c] { c.eps.controller.gear_ratio = c.plant.hydrostatic.gear_ratio; });
+    // The module is configured for its motor and gears: these keys set the plant's values, which
+    // the rig hands the module when it builds it (sim::EpsConfigFor), their one owner.
+    Number("eps.motor_peak_torque_nm", &mo.peak_torque_nm, 0.001, 100.0);
+    Number("eps.motor_continuous_torque_nm", &mo.continuous_torque_nm, 0.001, 100.0);
+    Number("eps.gear_ratio", &h.gear_ratio, 0.1, 1000.0);
     Number("eps.motor_supply_voltage_v", &mo.supply_voltage_v, 1.0, 1000.0);
     Number("eps.motor_no_load_speed_rpm", &mo.no_load_speed_rpm, 10.0, 100000.0);
     Number("eps.motor_rated_power_w", &mo.rated_power_w, 0.1, 100000.0);

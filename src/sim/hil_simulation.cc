@@ -50,7 +50,7 @@ void SimConfig::Validate() const {
   }
   ecu.Validate();
   pved.Validate();
-  eps.Validate();
+  EpsConfigFor(*this).Validate();
   const double step_ns = plant_step_s * 1e9;
   if (std::fabs(step_ns - std::round(step_ns)) > 1e-6) {
     ThrowConfigError("sim.plant_step_s", fmt::format("{}", plant_step_s), "must be a whole number of ns");
@@ -161,7 +161,7 @@ HilRig::HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& 
       plant_(config.plant),
       target_(std::make_unique<TargetSourceNode>(config.target, config.ecu, PortFor(NodeRole::kTargetSource, target_port_))),
       pved_(config.pved, PortFor(NodeRole::kPved, pved_port_)),
-      eps_(config.eps, PortFor(NodeRole::kEps, eps_port_)),
+      eps_(EpsConfigFor(config), PortFor(NodeRole::kEps, eps_port_)),
       dt_ns_(static_cast<TimeNs>(std::llround(config.plant_step_s * 1e9))),
       ecu_phase_ns_(FromSeconds(config.ecu_phase_s)) {
   config.Validate();
@@ -405,6 +405,15 @@ ecu::PathTrackerConfig TrackerConfigFor(const SimConfig& config) {
   tc.antenna_height_m = config.field.tractor.antenna_height_m;
   tc.ecu_address = config.ecu.address;
   return tc;
+}
+
+ecu::EpsNodeConfig EpsConfigFor(const SimConfig& config) {
+  ecu::EpsNodeConfig e = config.eps;
+  const auto& h = config.plant.hydrostatic;
+  e.controller.gear_ratio = h.gear_ratio;
+  e.controller.peak_torque_nm = h.motor.peak_torque_nm;
+  e.controller.continuous_torque_nm = h.motor.continuous_torque_nm;
+  return e;
 }
 
 can::VirtualBusParams ChannelParams(int channel) {

@@ -191,6 +191,12 @@ class HilRig {
 /// it steers). Used by the rig and by `ehsteer tracker`.
 ecu::PathTrackerConfig TrackerConfigFor(const SimConfig& config);
 
+/// The EPS module's configuration for a scenario: `eps` with the motor's peak and continuous
+/// torques and the gear ratio taken from the plant it drives (plant.hydrostatic): the module is
+/// configured for its motor and gears, so these values have one owner, the plant's parameters,
+/// and EpsNodeConfig's own copies are overwritten here. Used wherever the rig builds the module.
+ecu::EpsNodeConfig EpsConfigFor(const SimConfig& config);
+
 /// Bus parameters of the thesis's channel 1 (500 kbit/s) or 2 (250 kbit/s).
 can::VirtualBusParams ChannelParams(int channel);
 
