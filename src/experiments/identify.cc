@@ -5,7 +5,8 @@
 
 #include "common/error.h"
 #include "experiments/metrics.h"
-#include "plant/steering_plant.h"
+#include "can/virtual_bus.h"
+#include "sim/hil_simulation.h"
 
 namespace ehsteer::experiments {
 
@@ -14,6 +15,7 @@ constexpr double kStartDeg = -12.0;
 constexpr double kWindowLowDeg = -5.0;
 constexpr double kWindowHighDeg = 5.0;
 constexpr double kMaxRunS = 30.0;
+constexpr TimeNs kNodeTickNs = 1 * kNsPerMs;  // the rig's nodes are serviced every millisecond
 }  // namespace
 
 ValveIdentification IdentifyValve(const sim::SimConfig& base, double flow_lpm, double load_n,
@@ -26,24 +28,33 @@ ValveIdentification IdentifyValve(const sim::SimConfig& base, double flow_lpm, d
   ValveIdentification id;
   id.flow_lpm = flow_lpm;
   id.load_n = load_n;
-  const double dt = base.plant_step_s;
-  const TimeNs dt_ns = FromSeconds(dt);
+  // The HIL rig with its load cylinder fitted and the load orifice wide open, the wheel starting
+  // at kStartDeg, the valve driven open loop (HilRig::SetOpenLoopSetPoint), no steering ECU.
+  sim::SimConfig c = base;
+  c.system = sim::SteeringSystem::kEhpv;
+  c.pump_flow_lpm = flow_lpm;
+  c.load = sim::LoadConfig{};
+  c.load.kind = sim::LoadKind::kHil;
+  c.field.enabled = false;
+  c.initial_angle_deg = kStartDeg;
   for (const double sp : setpoints) {
     RequireInRange("setpoint", sp, 1.0, 250.0);
-    plant::SteeringPlant plant(base.plant);
-    plant.SetAngle(kStartDeg);
-    plant::SteeringPlantInputs in;
-    in.pump_flow_lpm = flow_lpm;
-    in.automatic_mode = true;
-    in.ehpv_block = false;
-    in.ehpv_command = sp / 250.0;
-    // The HIL rig with its load cylinder fitted and the load orifice wide open.
-    in.extra_static_n = base.plant.hil_load.seal_static_friction_n + load_n;
-    in.extra_coulomb_n = base.plant.hil_load.seal_coulomb_friction_n + load_n;
+    can::VirtualBus bus1(sim::ChannelParams(1));
+    can::VirtualBus bus2(sim::ChannelParams(2));
+    sim::HilRig rig(c, bus1, bus2, /*with_ecu=*/false);
+    rig.SetOpenLoopSetPoint(sp / 250.0, load_n);
+    const TimeNs dt_ns = rig.step_ns();
     std::optional<double> t_low;
     ValvePoint point{sp, std::nullopt};
+    TimeNs next_node = 0;
     for (TimeNs now = 0; now < FromSeconds(kMaxRunS); now += dt_ns) {
-      const auto& o = plant.Step(in, now, dt);
+      if (now >= next_node) {
+        bus1.AdvanceTo(now);
+        bus2.AdvanceTo(now);
+        next_node += kNodeTickNs;
+        rig.ServiceNodes(now);
+      }
+      const auto& o = rig.StepPlant(now);
       if (!t_low && o.angle_deg >= kWindowLowDeg) t_low = ToSeconds(now);
       if (t_low && o.angle_deg >= kWindowHighDeg) {
         point.rate_deg_s = (kWindowHighDeg - kWindowLowDeg) / (ToSeconds(now) - *t_low);

@@ -1,6 +1,8 @@
 // System identification on the twin, as the thesis did it on the HIL rig (thesis 2.4.2).
 //
-// Valve: open loop, one set-point step at a time with the cylinder starting from -12 deg; the
+// Valve: open loop on the rig (sim::HilRig in its open-loop set-point mode: the EHPV spool
+// commanded directly, the PVED-CC bypassed, no steering ECU, the load cylinder fitted with its
+// orifice wide open), one set-point step at a time with the cylinder starting from -12 deg; the
 // steady steering rate is the mean rate while the wheel crosses -5..+5 deg. The inverse valve
 // transform  setpoint = a * exp(b * rate)  is fitted by linear least squares on
 // ln(setpoint) = ln(a) + b * rate; R2 is that regression's coefficient of determination.

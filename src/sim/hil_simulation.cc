@@ -271,9 +271,16 @@ void HilRig::ServiceNodes(TimeNs now) {
   pved_.SetEstimatedFlowPct(o.spool > 0 ? pct : 0.0, o.spool < 0 ? pct : 0.0);
 }
 
+void HilRig::SetOpenLoopSetPoint(double ehpv_command, double opposing_n) {
+  open_loop_ = true;
+  open_loop_command_ = std::clamp(ehpv_command, -1.0, 1.0);
+  in_.extra_static_n += std::max(0.0, opposing_n);
+  in_.extra_coulomb_n += std::max(0.0, opposing_n);
+}
+
 const plant::SteeringPlantOutputs& HilRig::StepPlant(TimeNs now) {
-  in_.ehpv_command = pved_.spool_command();
-  in_.ehpv_block = pved_.blocked();
+  in_.ehpv_command = open_loop_ ? open_loop_command_ : pved_.spool_command();
+  in_.ehpv_block = open_loop_ ? false : pved_.blocked();
   const auto& o = plant_.Step(in_, now, config_.plant_step_s);
   if (o.new_sample) {
     can::SteeredWheelAngle msg;

@@ -153,6 +153,12 @@ class HilRig {
   /// The operator's "auto-steer off, then on" through the rig's target source (the way to
   /// clear a latched fault; ecu/steering_ecu.h). No effect on a field run's path tracker.
   void Reengage(TimeNs now);
+  /// Open-loop set-point mode, as the thesis identified the valve on its rig (2.4.2): from the
+  /// next StepPlant on, the EHPV spool is commanded at `ehpv_command` (of +-1; a set-point of
+  /// 250 is 1.0) instead of the PVED-CC's command, never blocked, and `opposing_n` [N] >= 0 is
+  /// added to the rig's dry friction at the cylinder (static and Coulomb): a constant force
+  /// against the motion. The nodes keep running; nothing else of the rig changes.
+  void SetOpenLoopSetPoint(double ehpv_command, double opposing_n = 0.0);
 
  private:
   void ServiceField(TimeNs now);
@@ -170,6 +176,8 @@ class HilRig {
   ecu::PvedNode pved_;
   ecu::EpsNode eps_;
   plant::SteeringPlantInputs in_;
+  bool open_loop_ = false;           ///< SetOpenLoopSetPoint: the spool command below, not the PVED-CC's
+  double open_loop_command_ = 0.0;
   double orifice_m2_ = 0.0;
   TimeNs dt_ns_;
   TimeNs ecu_phase_ns_;

@@ -100,3 +100,41 @@ TEST(HilSimulationTest, RejectsAPlantStepThatIsNotWholeNanoseconds) {
 
 }  // namespace
 }  // namespace ehsteer::sim
+
+namespace ehsteer::sim {
+namespace {
+
+// The valve identification's mode: the EHPV commanded directly, the PVED-CC (which has no
+// command, no ECU runs) bypassed; the opposing force slows the wheel.
+TEST(HilSimulationTest, OpenLoopSetPointDrivesTheValveWithoutTheEcu) {
+  auto rate_deg_s = [](double opposing_n) {
+    SimConfig c;
+    c.load.kind = LoadKind::kHil;
+    c.initial_angle_deg = -12.0;
+    can::VirtualBus bus1(ChannelParams(1)), bus2(ChannelParams(2));
+    HilRig rig(c, bus1, bus2, /*with_ecu=*/false);
+    rig.SetOpenLoopSetPoint(200.0 / 250.0, opposing_n);
+    const TimeNs end = FromSeconds(1.0);
+    double start_deg = 0.0;
+    for (TimeNs now = 0; now <= end; now += rig.step_ns()) {
+      if (now % kNsPerMs == 0) {
+        bus1.AdvanceTo(now);
+        bus2.AdvanceTo(now);
+        rig.ServiceNodes(now);
+      }
+      const auto& o = rig.StepPlant(now);
+      if (now == FromSeconds(0.5)) start_deg = o.angle_deg;
+    }
+    EXPECT_EQ(rig.pved().spool_command(), 0.0);  // the node was never commanded
+    EXPECT_GT(rig.plant().outputs().spool, 0.5);
+    return (rig.plant().outputs().angle_deg - start_deg) / 0.5;
+  };
+  const double free = rate_deg_s(0.0);
+  const double loaded = rate_deg_s(3000.0);
+  EXPECT_GT(free, 10.0);
+  EXPECT_GT(loaded, 0.0);
+  EXPECT_LT(loaded, free);
+}
+
+}  // namespace
+}  // namespace ehsteer::sim
