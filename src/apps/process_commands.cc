@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "can/transport.h"
+#include "can/transport_bridge.h"
 #include "can/udp_bus.h"
 #include "common/error.h"
 #include "common/units.h"
@@ -22,7 +23,6 @@
 #include "experiments/runner.h"
 #include "experiments/scenario.h"
 #include "sim/hil_simulation.h"
-#include "sim/transport_bridge.h"
 
 namespace ehsteer::apps {
 
@@ -253,8 +253,8 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
   auto ch2 = Open("--can2", o.can2);
   can::VirtualBus bus1(sim::ChannelParams(1));
   can::VirtualBus bus2(sim::ChannelParams(2));
-  sim::TransportBridge bridge1(bus1, *ch1);
-  sim::TransportBridge bridge2(bus2, *ch2);
+  can::TransportBridge bridge1(bus1, *ch1);
+  can::TransportBridge bridge2(bus2, *ch2);
   // --fault: inject one of the twin's own faults; the reference is that stream's last good frame.
   sim::FaultInjector injector;
   const TimeNs onset = FromSeconds(o.fault_at_s);

@@ -9,15 +9,15 @@
 #include "can/can_port.h"
 #include "can/virtual_bus.h"
 
-namespace ehsteer::sim {
+namespace ehsteer::can {
 
 class TransportBridge {
  public:
-  TransportBridge(can::VirtualBus& local, can::CanPort& transport)
+  TransportBridge(VirtualBus& local, CanPort& transport)
       : local_(local), transport_(&transport) {}
   /// Moves every pending frame both ways; `now` is the local bus's time.
   void Pump(TimeNs now) {
-    can::Frame f;
+    Frame f;
     TimeNs ts = 0;
     while (transport_->Receive(f, ts)) {
       if (local_.Send(f, now)) {
@@ -39,9 +39,9 @@ class TransportBridge {
   std::uint64_t dropped() const { return dropped_; }
 
  private:
-  can::VirtualBusPort local_;
-  can::CanPort* transport_;
+  VirtualBusPort local_;
+  CanPort* transport_;
   std::uint64_t in_ = 0, out_ = 0, dropped_ = 0;
 };
 
-}  // namespace ehsteer::sim
+}  // namespace ehsteer::can
