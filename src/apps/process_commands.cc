@@ -150,25 +150,19 @@ int RunEcuProcess(const ProcessOptions& o, std::ostream& out) {
       << std::flush;
   MaybeSchedFifo(o.sched_fifo, out);
   InstallSignalHandlers();
-  ecu::RealTimeLoop loop(kNsPerMs);
-  const TimeNs end = o.duration_s > 0 ? loop.start_ns() + FromSeconds(o.duration_s) : 0;
-  TimeNs next_status = loop.start_ns() + kNsPerS;
-  TimeNs next_log = loop.start_ns();
-  while (!g_stop) {
-    const TimeNs now = loop.WaitNext();
-    if (end && now >= end) break;
+  ecu::ProcessLoop loop(kNsPerMs, FromSeconds(o.duration_s), g_stop, /*tick_at_start=*/false);
+  TimeNs t = 0;
+  while (loop.Next(t)) {
     steering.Tick(ecu::MonotonicNs());
     const auto& st = steering.status();
-    if (log.is_open() && now >= next_log) {
-      next_log += 10 * kNsPerMs;
-      log << fmt::format("{:.3f},{},{},{:.3f},{:.3f},{}\n", ToSeconds(now - loop.start_ns()), ToString(st.state),
+    if (log.is_open() && loop.LogDue(t)) {
+      log << fmt::format("{:.3f},{},{},{:.3f},{:.3f},{}\n", ToSeconds(t), ToString(st.state),
                          ToString(st.fault), st.target_deg, st.measured_deg, st.setpoint);
     }
-    if (now >= next_status) {
-      next_status += kNsPerS;
+    if (loop.StatusDue(t)) {
       out << fmt::format("[{:6.1f} s] {} ({}) target {:+6.2f} measured {:+6.2f} set-point {:+4d} sent {} "
                          "malformed {} rejected {} bad-datagrams {} tx-fail {} max-late {:.0f} us{}\n",
-                         ToSeconds(now - loop.start_ns()), ToString(st.state), ToString(st.fault), st.target_deg,
+                         ToSeconds(t), ToString(st.state), ToString(st.fault), st.target_deg,
                          st.measured_deg, st.setpoint, st.commands_sent, st.malformed_frames, st.rejected_frames,
                          BadDatagrams(*ch1) + BadDatagrams(*ch2), st.tx_failures, ToSeconds(loop.lateness().max_ns) * 1e6,
                          PortCounters(*ch1, *ch2))
@@ -180,8 +174,7 @@ int RunEcuProcess(const ProcessOptions& o, std::ostream& out) {
   const std::string why = LastBadReason(*ch1, *ch2);
   out << fmt::format("frames: malformed {}, rejected (no claim) {}, bad datagrams {}{}\n", st.malformed_frames,
                      st.rejected_frames, BadDatagrams(*ch1) + BadDatagrams(*ch2), why.empty() ? "" : " (last: " + why + ")")
-      << "schedule: " << loop.lateness().ToString() << "\n"
-      << fmt::format("periods more than 1 ms late: {}\n", loop.lateness().Over(kNsPerMs));
+      << loop.ScheduleReport();
   return 0;
 }
 
@@ -203,27 +196,21 @@ int RunTrackerProcess(const ProcessOptions& o, std::ostream& out) {
       << std::flush;
   MaybeSchedFifo(o.sched_fifo, out);
   InstallSignalHandlers();
-  ecu::RealTimeLoop loop(kNsPerMs);
-  const TimeNs end = o.duration_s > 0 ? loop.start_ns() + FromSeconds(o.duration_s) : 0;
-  TimeNs next_status = loop.start_ns() + kNsPerS;
-  TimeNs next_log = loop.start_ns();
-  TimeNs finished_at = 0;
-  while (!g_stop) {
-    const TimeNs now = loop.WaitNext();
-    if (end && now >= end) break;
+  ecu::ProcessLoop loop(kNsPerMs, FromSeconds(o.duration_s), g_stop, /*tick_at_start=*/false);
+  TimeNs now = 0;
+  TimeNs finished_at = -1;
+  while (loop.Next(now)) {
     tracker.Tick(ecu::MonotonicNs());
     const auto& st = tracker.status();
-    if (log.is_open() && now >= next_log) {
-      next_log += 10 * kNsPerMs;
-      log << fmt::format("{:.3f},{},{},{:.3f},{:.4f},{:.3f},{:.3f},{}\n", ToSeconds(now - loop.start_ns()),
+    if (log.is_open() && loop.LogDue(now)) {
+      log << fmt::format("{:.3f},{},{},{:.3f},{:.4f},{:.3f},{:.3f},{}\n", ToSeconds(now),
                          st.tracking ? 1 : 0, st.finished ? 1 : 0, st.s_m, st.lateral_m,
                          st.heading_error_rad * 180.0 / kPi, st.target_deg, st.updates);
     }
-    if (now >= next_status) {
-      next_status += kNsPerS;
+    if (loop.StatusDue(now)) {
       out << fmt::format("[{:6.1f} s] {} s {:7.2f} m lateral {:+.3f} m heading {:+.2f} deg target {:+6.2f} deg "
                          "updates {} malformed {} bad-datagrams {} max-late {:.0f} us{}\n",
-                         ToSeconds(now - loop.start_ns()),
+                         ToSeconds(now),
                          st.fault != ecu::TrackerFault::kNone
                              ? std::string("off: ") + ecu::ToString(st.fault)
                              : (st.finished ? "finished" : (st.tracking ? "tracking" : "waiting for GNSS")),
@@ -233,13 +220,12 @@ int RunTrackerProcess(const ProcessOptions& o, std::ostream& out) {
           << std::flush;
     }
     // At the path's end keep sending "auto-steer off" for half a second, then stop.
-    if (st.finished && finished_at == 0) finished_at = now;
-    if (finished_at && now - finished_at > 500 * kNsPerMs) break;
+    if (st.finished && finished_at < 0) finished_at = now;
+    if (finished_at >= 0 && now - finished_at > 500 * kNsPerMs) break;
   }
   log.flush();
   out << (tracker.status().finished ? "path finished\n" : "stopped before the path's end\n")
-      << "schedule: " << loop.lateness().ToString() << "\n"
-      << fmt::format("periods more than 1 ms late: {}\n", loop.lateness().Over(kNsPerMs));
+      << loop.ScheduleReport();
   return 0;
 }
 
@@ -279,13 +265,12 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
   InstallSignalHandlers();
   g_reengage = false;
   std::signal(SIGUSR1, OnReengage);  // the operator's "auto-steer off, then on"
-  ecu::RealTimeLoop loop(kNsPerMs);
-  const TimeNs end = FromSeconds(sc.sim.duration_s);
+  ecu::ProcessLoop loop(kNsPerMs, FromSeconds(sc.sim.duration_s), g_stop, /*tick_at_start=*/true);
   std::uint64_t reengages = 0;
   const TimeNs dt = rig.step_ns();
   const TimeNs log_ns = FromSeconds(sc.sim.log_period_s);
-  TimeNs t = 0, next_log = 0, next_status = kNsPerS;
-  while (!g_stop && t < end && !rig.Finished()) {  // a field path ends the run at its end
+  TimeNs t = 0, next_log = 0;
+  while (loop.Next(t) && !rig.Finished()) {  // a field path ends the run at its end
     // Plant time is time since start; the loop's deadlines keep it locked to the clock.
     bus1.AdvanceTo(t);
     bus2.AdvanceTo(t);
@@ -313,8 +298,7 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
     bus2.AdvanceTo(t + kNsPerMs);
     bridge1.Pump(t + kNsPerMs);
     bridge2.Pump(t + kNsPerMs);
-    if (t >= next_status) {
-      next_status += kNsPerS;
+    if (loop.StatusDue(t)) {
       const auto& p = rig.plant().outputs();
       out << fmt::format("[{:6.1f} s] angle {:+6.2f} spool {:+5.2f} valve {} frames in {} out {} bad-datagrams {} "
                          "max-late {:.0f} us{}\n",
@@ -325,7 +309,6 @@ int RunPlantProcess(const ProcessOptions& o, std::ostream& out) {
                          PortCounters(*ch1, *ch2))
           << std::flush;
     }
-    t = loop.WaitNext() - loop.start_ns();
   }
   result.final_ecu_state = "(separate process)";
   std::filesystem::create_directories(o.out_dir);

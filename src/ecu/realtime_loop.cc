@@ -76,4 +76,34 @@ TimeNs RealTimeLoop::WaitNext() {
   return deadline;
 }
 
+ProcessLoop::ProcessLoop(TimeNs period_ns, TimeNs duration_ns, const std::atomic<bool>& stop, bool tick_at_start)
+    : clock_(period_ns), period_(period_ns), duration_(duration_ns), stop_(&stop), first_now_(tick_at_start) {}
+
+bool ProcessLoop::Next(TimeNs& t) {
+  if (first_now_) {
+    first_now_ = false;
+    t = 0;
+  } else {
+    t = clock_.WaitNext() - clock_.start_ns();
+  }
+  return !stop_->load() && (duration_ <= 0 || t < duration_);
+}
+
+bool ProcessLoop::LogDue(TimeNs t) {
+  if (t < next_log_) return false;
+  next_log_ += 10 * kNsPerMs;
+  return true;
+}
+
+bool ProcessLoop::StatusDue(TimeNs t) {
+  if (t < next_status_) return false;
+  next_status_ += kNsPerS;
+  return true;
+}
+
+std::string ProcessLoop::ScheduleReport() const {
+  return "schedule: " + lateness().ToString() + "\n" +
+         fmt::format("periods more than {} ms late: {}\n", period_ / kNsPerMs, lateness().Over(period_));
+}
+
 }  // namespace ehsteer::ecu
