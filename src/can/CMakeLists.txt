@@ -2,7 +2,11 @@ add_library(ehsteer_can STATIC
   bit_timing.cc
   candump_log.cc
   j1939.cc
-  messages.cc
+  gnss_messages.cc
+  guidance_messages.cc
+  network_messages.cc
+  steering_messages.cc
+  valve_messages.cc
   pcap_reader.cc
   pcap_writer.cc
   virtual_bus.cc)
