@@ -50,7 +50,7 @@ void SimConfig::Validate() const {
   }
   ecu.Validate();
   pved.Validate();
-  eps.Validate();
+  EpsConfigFor(*this).Validate();
   const double step_ns = plant_step_s * 1e9;
   if (std::fabs(step_ns - std::round(step_ns)) > 1e-6) {
     ThrowConfigError("sim.plant_step_s", fmt::format("{}", plant_step_s), "must be a whole number of ns");
@@ -161,7 +161,7 @@ HilRig::HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& 
       plant_(config.plant),
       target_(std::make_unique<TargetSourceNode>(config.target, config.ecu, PortFor(NodeRole::kTargetSource, target_port_))),
       pved_(config.pved, PortFor(NodeRole::kPved, pved_port_)),
-      eps_(config.eps, PortFor(NodeRole::kEps, eps_port_)),
+      eps_(EpsConfigFor(config), PortFor(NodeRole::kEps, eps_port_)),
       dt_ns_(static_cast<TimeNs>(std::llround(config.plant_step_s * 1e9))),
       ecu_phase_ns_(FromSeconds(config.ecu_phase_s)) {
   config.Validate();
@@ -275,9 +275,16 @@ void HilRig::ServiceNodes(TimeNs now) {
   pved_.SetEstimatedFlowPct(o.spool > 0 ? pct : 0.0, o.spool < 0 ? pct : 0.0);
 }
 
+void HilRig::SetOpenLoopSetPoint(double ehpv_command, double opposing_n) {
+  open_loop_ = true;
+  open_loop_command_ = std::clamp(ehpv_command, -1.0, 1.0);
+  in_.extra_static_n += std::max(0.0, opposing_n);
+  in_.extra_coulomb_n += std::max(0.0, opposing_n);
+}
+
 const plant::SteeringPlantOutputs& HilRig::StepPlant(TimeNs now) {
-  in_.ehpv_command = pved_.spool_command();
-  in_.ehpv_block = pved_.blocked();
+  in_.ehpv_command = open_loop_ ? open_loop_command_ : pved_.spool_command();
+  in_.ehpv_block = open_loop_ ? false : pved_.blocked();
   const auto& o = plant_.Step(in_, now, config_.plant_step_s);
   if (o.new_sample) {
     can::SteeredWheelAngle msg;
@@ -316,12 +323,21 @@ void HilRig::Log(TimeNs now, SimSeries& s) const {
 }
 
 SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress, SeriesSink* rows) {
+  SimObservers observers;
+  observers.progress = progress;
+  observers.rows = rows;
+  return RunSimulation(config, observers);
+}
+
+SimResult RunSimulation(const SimConfig& config, const SimObservers& observers) {
   // The configuration is validated by the rig below (and by the scenario loader before that).
   const auto wall_start = std::chrono::steady_clock::now();
+  const ProgressFn& progress = observers.progress;
+  SeriesSink* const rows = observers.rows;
   SimResult result;
   can::VirtualBus bus1(ChannelParams(1));
   can::VirtualBus bus2(ChannelParams(2));
-  for (auto* sink : config.sinks) {
+  for (auto* sink : observers.frame_sinks) {
     bus1.AddSink(sink);
     bus2.AddSink(sink);
   }
@@ -408,6 +424,15 @@ ecu::PathTrackerConfig TrackerConfigFor(const SimConfig& config) {
     tc.prediction_s = config.ecu.controller.tau_dt_s;
   }
   return tc;
+}
+
+ecu::EpsNodeConfig EpsConfigFor(const SimConfig& config) {
+  ecu::EpsNodeConfig e = config.eps;
+  const auto& h = config.plant.hydrostatic;
+  e.controller.gear_ratio = h.gear_ratio;
+  e.controller.peak_torque_nm = h.motor.peak_torque_nm;
+  e.controller.continuous_torque_nm = h.motor.continuous_torque_nm;
+  return e;
 }
 
 can::VirtualBusParams ChannelParams(int channel) {

@@ -63,8 +63,6 @@ struct SimConfig {
   /// When the steering ECU's 10 ms control grid starts relative to the sensor's sampling grid
   /// (unsynchronised ECUs): its control step sees a wheel-angle sample this old [s].
   double ecu_phase_s = 0.001;
-  /// Extra sinks that see every delivered frame (channel 1 and 2): loggers, pcap writers.
-  std::vector<can::FrameSink*> sinks;
 
   void Validate() const;
 };
@@ -155,6 +153,12 @@ class HilRig {
   /// The operator's "auto-steer off, then on" through the rig's target source (the way to
   /// clear a latched fault; ecu/steering_ecu.h). No effect on a field run's path tracker.
   void Reengage(TimeNs now);
+  /// Open-loop set-point mode, as the thesis identified the valve on its rig (2.4.2): from the
+  /// next StepPlant on, the EHPV spool is commanded at `ehpv_command` (of +-1; a set-point of
+  /// 250 is 1.0) instead of the PVED-CC's command, never blocked, and `opposing_n` [N] >= 0 is
+  /// added to the rig's dry friction at the cylinder (static and Coulomb): a constant force
+  /// against the motion. The nodes keep running; nothing else of the rig changes.
+  void SetOpenLoopSetPoint(double ehpv_command, double opposing_n = 0.0);
 
  private:
   void ServiceField(TimeNs now);
@@ -172,6 +176,8 @@ class HilRig {
   ecu::PvedNode pved_;
   ecu::EpsNode eps_;
   plant::SteeringPlantInputs in_;
+  bool open_loop_ = false;           ///< SetOpenLoopSetPoint: the spool command below, not the PVED-CC's
+  double open_loop_command_ = 0.0;
   double orifice_m2_ = 0.0;
   TimeNs dt_ns_;
   TimeNs ecu_phase_ns_;
@@ -196,14 +202,33 @@ class HilRig {
 /// it steers). Used by the rig and by `ehsteer tracker`.
 ecu::PathTrackerConfig TrackerConfigFor(const SimConfig& config);
 
+/// The EPS module's configuration for a scenario: `eps` with the motor's peak and continuous
+/// torques and the gear ratio taken from the plant it drives (plant.hydrostatic): the module is
+/// configured for its motor and gears, so these values have one owner, the plant's parameters,
+/// and EpsNodeConfig's own copies are overwritten here. Used wherever the rig builds the module.
+ecu::EpsNodeConfig EpsConfigFor(const SimConfig& config);
+
 /// Bus parameters of the thesis's channel 1 (500 kbit/s) or 2 (250 kbit/s).
 can::VirtualBusParams ChannelParams(int channel);
 
 /// Called every simulated second with (simulated seconds done, total).
 using ProgressFn = std::function<void(double, double)>;
 
+/// What watches a run while it goes; none of it changes the run. Kept apart from SimConfig,
+/// which is plain data (it can be copied, compared and printed).
+struct SimObservers {
+  /// Sinks that see every delivered frame (channel 1 and 2): loggers, pcap writers. They must
+  /// outlive the run.
+  std::vector<can::FrameSink*> frame_sinks;
+  /// Called every simulated second with (simulated seconds done, total).
+  ProgressFn progress;
+  /// nullptr keeps every row in SimResult::series; otherwise they go to rows (SeriesSink).
+  SeriesSink* rows = nullptr;
+};
+
 /// Runs one closed-loop simulation. Throws ConfigError for a bad configuration (before running).
-/// `rows`: nullptr keeps every row in SimResult::series; otherwise they go to rows (above).
+SimResult RunSimulation(const SimConfig& config, const SimObservers& observers);
+/// The same with a progress callback and a row sink only (no frame sinks).
 SimResult RunSimulation(const SimConfig& config, const ProgressFn& progress = {},
                         SeriesSink* rows = nullptr);
 
