@@ -46,7 +46,7 @@ class RunRecorder {
   /// or an epoch_s outside [0, 4294967295] (pcap's seconds field).
   RunRecorder(const std::string& can_log_path, const std::string& pcap_path,
               double epoch_s = kNoEpoch);
-  /// Sinks to add to SimConfig::sinks; valid while this object lives.
+  /// Sinks to add to RunOptions::frame_sinks; valid while this object lives.
   std::vector<can::FrameSink*> Sinks() const;
   /// Flushes and closes the files; std::runtime_error naming a file that could not be written.
   void Finish();

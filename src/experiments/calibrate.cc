@@ -684,7 +684,6 @@ CalibrationResult CalibrateOnTwin(const Scenario& scenario, const TwinCalibratio
   }
   sim::SimConfig c = loaded.sim;
   c.system = sim::SteeringSystem::kEhpv;
-  c.sinks.clear();
   c.field.path.kind = sim::PathKind::kNone;
   c.target = sim::TargetProfile{};  // the rig's target source sends a constant; nobody listens
   c.target.offset_deg = c.initial_angle_deg;
@@ -777,16 +776,17 @@ std::vector<std::string> WriteCalibrationReport(const CalibrationResult& r, cons
     try_plot(valve_svg, [&] {
       PlotSpec s;
       s.csv_path = path("calibration-valve.csv");
+      s.time_column = "rate_deg_s";
       s.xlabel = "steady steering rate (deg/s)";
       s.title = "set-point per steady rate, both directions, and the fits setpoint = a exp(b rate)";
       s.panels = {{"measured and fitted", "set-point",
-                   {{"left (+), measured", 2, "x1y1", "points pt 7"},
-                    {"left fit", 3, "x1y1", "lines"},
-                    {"right (-), measured", 4, "x1y1", "points pt 5"},
-                    {"right fit", 5, "x1y1", "lines dt 2"},
-                    {"pooled fit (the controller's transform)", 6, "x1y1", "points pt 6"}}},
+                   {{"left (+), measured", "setpoint_left", "x1y1", "points pt 7"},
+                    {"left fit", "fit_left", "x1y1", "lines"},
+                    {"right (-), measured", "setpoint_right", "x1y1", "points pt 5"},
+                    {"right fit", "fit_right", "x1y1", "lines dt 2"},
+                    {"pooled fit (the controller's transform)", "fit_pooled", "x1y1", "points pt 6"}}},
                   {"residuals of the pooled fit, ln(set-point) - ln(a exp(b rate))", "residual",
-                   {{"left (+)", 7, "x1y1", "points pt 7"}, {"right (-)", 8, "x1y1", "points pt 5"}}}};
+                   {{"left (+)", "resid_left", "x1y1", "points pt 7"}, {"right (-)", "resid_right", "x1y1", "points pt 5"}}}};
       s.output_path = valve_svg;
       RenderPlot(s);
     });
@@ -796,8 +796,8 @@ std::vector<std::string> WriteCalibrationReport(const CalibrationResult& r, cons
         PlotSpec s;
         s.csv_path = path("calibration-sine.csv");
         s.title = "dead-time loop: identified transform, dead-band term on, DT and SF off";
-        s.panels = {{"target and measured angle", "angle (deg)", {{"target", 2}, {"measured", 3}}},
-                    {"set-point", "set-point", {{"set-point", 4}}}};
+        s.panels = {{"target and measured angle", "angle (deg)", {{"target", "target_deg"}, {"measured", "measured_deg"}}},
+                    {"set-point", "set-point", {{"set-point", "setpoint"}}}};
         s.output_path = sine_svg;
         RenderPlot(s);
       });
@@ -807,8 +807,8 @@ std::vector<std::string> WriteCalibrationReport(const CalibrationResult& r, cons
       PlotSpec s;
       s.csv_path = path("calibration-run.csv");
       s.title = "the whole calibration run";
-      s.panels = {{"measured angle", "angle (deg)", {{"measured", 3}, {"position / sine target", 2}}},
-                  {"set-point sent", "set-point", {{"set-point", 4}}}};
+      s.panels = {{"measured angle", "angle (deg)", {{"measured", "measured_deg"}, {"position / sine target", "target_deg"}}},
+                  {"set-point sent", "set-point", {{"set-point", "setpoint"}}}};
       s.width_px = 1200;
       s.output_path = run_svg;
       RenderPlot(s);

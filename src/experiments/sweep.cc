@@ -241,14 +241,14 @@ void Plot(const std::vector<SweepAxis>& axes, const std::vector<nlohmann::json>&
   }
   PlotSpec spec;
   spec.csv_path = csv;
-  spec.time_column = 1;
+  spec.time_column = "x";
   spec.xlabel = axes[0].key;
   spec.output_path = stem + ".svg";
   spec.title = "sweep: " + metric + " against " + axes[0].key;
   PlotPanel panel;
   panel.ylabel = metric;
   for (std::size_t c = 0; c < order.size(); ++c) {
-    panel.lines.push_back(Line{order[c], static_cast<int>(c) + 2, "x1y1", "linespoints pt 7"});
+    panel.lines.push_back(Line{order[c], fmt::format("s{}", c), "x1y1", "linespoints pt 7"});
   }
   spec.panels.push_back(panel);
   try {

@@ -62,8 +62,8 @@ TEST(FaultMatrix, ThePlausibilityCheckNeverFaultsOnTheEhpvFieldPathsAndTheLoaded
     Scenario sc = LoadScenario(std::string(EHSTEER_SOURCE_DIR) + "/scenarios/thesis/" + name + ".toml");
     ASSERT_GT(sc.sim.ecu.plausibility_motion_deg, 0.0) << "the check is on by default";
     EcuFaultWatch watch;
-    sc.sim.sinks.push_back(&watch);
     RunOptions opt;
+    opt.frame_sinks.push_back(&watch);
     opt.out_dir = ::testing::TempDir() + "/plausibility-" + name;
     opt.plots = false;
     const RunOutput out = RunScenario(sc, opt);
