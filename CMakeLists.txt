@@ -17,10 +17,17 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 if(EHSTEER_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+  # Line tables only (-g1 comes after the build type's -g and wins): every frame of an ASan or
+  # UBSan report still has its function, file and line; the full DWARF of types and variables,
+  # which only a debugger uses, cost much of the build (docs/benchmarks.md "Test suite time").
+  # -DEHSTEER_SANITIZE_DEBUG=-g for a debugging session.
+  set(EHSTEER_SANITIZE_DEBUG "-g1" CACHE STRING "Debug-info level of the sanitizer build")
+  add_compile_options(${EHSTEER_SANITIZE_DEBUG})
 endif()
 if(EHSTEER_FUZZ)
   include(cmake/fuzz.cmake)
 endif()
+include(cmake/pch.cmake)
 
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -53,6 +60,7 @@ if(EHSTEER_FUZZ)
     add_subdirectory(src/${dir} EXCLUDE_FROM_ALL)
   endforeach()
   add_subdirectory(fuzz)
+  ehsteer_precompile_headers()
   return()
 endif()
 
@@ -67,4 +75,10 @@ add_subdirectory(src/guidance)
 add_subdirectory(src/vt)
 add_subdirectory(src/experiments)
 add_subdirectory(src/apps)
-add_subdirectory(bench)
+# bench/ (Google Benchmark micro-benchmarks) is run by nobody under the sanitizers, where its
+# timings would mean nothing: it is built in plain builds only.
+if(NOT EHSTEER_SANITIZE)
+  add_subdirectory(bench)
+endif()
+
+ehsteer_precompile_headers()  # cmake/pch.cmake: every target above

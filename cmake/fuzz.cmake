@@ -27,6 +27,6 @@ if(EHSTEER_FUZZ_SKIP_REASON)
   message(STATUS "fuzz harnesses will skip: ${EHSTEER_FUZZ_SKIP_REASON}")
 else()
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -g)
+                      -fno-omit-frame-pointer -g1)  # line tables: enough for the reports
   add_link_options(-fsanitize=address,undefined)
 endif()

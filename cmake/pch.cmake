@@ -1,0 +1,110 @@
+# Precompiled headers for the heavy third-party headers, applied from this one place to every
+# target of the build (the module CMakeLists stay as they are): ehsteer_precompile_headers(),
+# called at the end of the top-level CMakeLists.txt, walks the targets of all directories and
+# gives each target a PCH of those heavy headers that at least two of its sources include,
+# directly or through the project's own headers. A header that one source alone needs is not
+# worth a PCH (building the PCH costs about as much as parsing the header once).
+# -DEHSTEER_PCH=OFF builds without them (e.g. to check that every file includes what it uses).
+# Default: on for a build without a compiler launcher (CI, the README's quick start, a clean
+# build), off with -DCMAKE_CXX_COMPILER_LAUNCHER=ccache: ccache does not cache a compile that
+# uses a PCH unless told to be sloppy about it, and for a developer's rebuilds ccache wins.
+if(CMAKE_CXX_COMPILER_LAUNCHER)
+  set(_ehsteer_pch_default OFF)
+else()
+  set(_ehsteer_pch_default ON)
+endif()
+option(EHSTEER_PCH "Precompile the heavy third-party headers (gtest, fmt, json, CLI11, httplib, ...)"
+       ${_ehsteer_pch_default})
+
+set(EHSTEER_PCH_HEADERS
+  gtest/gtest.h gmock/gmock.h fmt/format.h fmt/ostream.h fmt/ranges.h spdlog/spdlog.h
+  nlohmann/json.hpp toml++/toml.h CLI/CLI.hpp httplib.h benchmark/benchmark.h)
+
+# The heavy headers that `file` includes, directly or through quoted project includes
+# (resolved beside the file, then under src/), memoized per file in a global property.
+function(_ehsteer_heavy_includes file out)
+  string(MAKE_C_IDENTIFIER "${file}" key)
+  get_property(known GLOBAL PROPERTY _ehsteer_inc_${key} SET)
+  if(known)
+    get_property(found GLOBAL PROPERTY _ehsteer_inc_${key})
+    set(${out} "${found}" PARENT_SCOPE)
+    return()
+  endif()
+  set_property(GLOBAL PROPERTY _ehsteer_inc_${key} "")  # guards against include cycles
+  set(found "")
+  if(EXISTS "${file}")
+    file(STRINGS "${file}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"]")
+    get_filename_component(here "${file}" DIRECTORY)
+    foreach(line IN LISTS lines)
+      if(line MATCHES "include[ \t]*<([^>]+)>")
+        if(CMAKE_MATCH_1 IN_LIST EHSTEER_PCH_HEADERS)
+          list(APPEND found "${CMAKE_MATCH_1}")
+        endif()
+      elseif(line MATCHES "include[ \t]*\"([^\"]+)\"")
+        set(inc "${CMAKE_MATCH_1}")
+        foreach(candidate "${here}/${inc}" "${PROJECT_SOURCE_DIR}/src/${inc}")
+          if(EXISTS "${candidate}")
+            get_filename_component(candidate "${candidate}" ABSOLUTE)
+            _ehsteer_heavy_includes("${candidate}" sub)
+            list(APPEND found ${sub})
+            break()
+          endif()
+        endforeach()
+      endif()
+    endforeach()
+    list(REMOVE_DUPLICATES found)
+  endif()
+  set_property(GLOBAL PROPERTY _ehsteer_inc_${key} "${found}")
+  set(${out} "${found}" PARENT_SCOPE)
+endfunction()
+
+function(_ehsteer_targets_of dir out)
+  get_property(targets DIRECTORY "${dir}" PROPERTY BUILDSYSTEM_TARGETS)
+  get_property(subdirs DIRECTORY "${dir}" PROPERTY SUBDIRECTORIES)
+  foreach(sub IN LISTS subdirs)
+    _ehsteer_targets_of("${sub}" more)
+    list(APPEND targets ${more})
+  endforeach()
+  set(${out} ${targets} PARENT_SCOPE)
+endfunction()
+
+function(ehsteer_precompile_headers)
+  if(NOT EHSTEER_PCH)
+    return()
+  endif()
+  _ehsteer_targets_of("${PROJECT_SOURCE_DIR}" targets)
+  foreach(target IN LISTS targets)
+    get_target_property(type ${target} TYPE)
+    if(NOT type MATCHES "^(STATIC_LIBRARY|SHARED_LIBRARY|EXECUTABLE)$")
+      continue()
+    endif()
+    get_target_property(sources ${target} SOURCES)
+    get_target_property(source_dir ${target} SOURCE_DIR)
+    set(counted "")
+    foreach(src IN LISTS sources)
+      if(NOT src MATCHES "\\.(cc|cpp|cxx)$")
+        continue()
+      endif()
+      get_filename_component(src "${src}" ABSOLUTE BASE_DIR "${source_dir}")
+      _ehsteer_heavy_includes("${src}" heavy)
+      list(APPEND counted ${heavy})
+    endforeach()
+    set(pch "")
+    foreach(header IN LISTS EHSTEER_PCH_HEADERS)  # in this order: gtest before the rest
+      set(n 0)
+      foreach(used IN LISTS counted)
+        if(used STREQUAL header)
+          math(EXPR n "${n} + 1")
+        endif()
+      endforeach()
+      if(n GREATER_EQUAL 2)
+        list(APPEND pch "<${header}>")
+      endif()
+    endforeach()
+    if(pch)
+      target_precompile_headers(${target} PRIVATE ${pch})
+      list(JOIN pch " " shown)
+      message(VERBOSE "precompiled headers of ${target}: ${shown}")
+    endif()
+  endforeach()
+endfunction()
