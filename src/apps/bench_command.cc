@@ -89,9 +89,9 @@ sim::SimConfig FieldBenchConfig(double simulated_s) {
   f.tractor.disturbances = true;
   f.path.kind = sim::PathKind::kTest1;
   const double turns_m = 2.0 * std::acos(-1.0) * f.path.test1.turn_radius_m;
-  f.path.test1.line_length_m = std::max(10.0, (simulated_s * f.speed_mps() - turns_m) / 3.0);
+  f.path.test1.line_length_m = std::max(10.0, (simulated_s * f.speed_m_s() - turns_m) / 3.0);
   const double length_m = 3.0 * f.path.test1.line_length_m + turns_m;
-  c.duration_s = 1.2 * length_m / f.speed_mps();  // an upper bound: the run ends at the path's end
+  c.duration_s = 1.2 * length_m / f.speed_m_s();  // an upper bound: the run ends at the path's end
   return c;
 }
 }  // namespace

@@ -212,8 +212,8 @@ bool DescribeSpeed(const Frame& frame, FrameDescription& d, FieldList& out) {
   const auto r = DecodeSpeed(frame);
   if (!Accepted(r, d)) return false;
   out.Integer("sid", r.value.sid);
-  out.Value("ground", r.value.ground_speed_mps, 2, "m/s");
-  out.Value("water", r.value.water_speed_mps, 2, "m/s");
+  out.Value("ground", r.value.ground_speed_m_s, 2, "m/s");
+  out.Value("water", r.value.water_speed_m_s, 2, "m/s");
   out.Integer("water-ref", r.value.water_reference_type, r.value.water_reference_type != 0xFF);
   out.Integer("direction", r.value.speed_direction, r.value.speed_direction != 0x0F);
   return true;

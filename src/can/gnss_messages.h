@@ -37,8 +37,8 @@ inline constexpr double kSpeedResolutionMps = 0.01;
 
 struct Speed {
   std::uint8_t sid = 0xFF;                   ///< sequence id tying readings of one instant
-  std::optional<double> water_speed_mps;     ///< NA on a tractor; clamped to >= 0
-  std::optional<double> ground_speed_mps;    ///< speed over ground, magnitude; clamped >= 0
+  std::optional<double> water_speed_m_s;     ///< NA on a tractor; clamped to >= 0
+  std::optional<double> ground_speed_m_s;    ///< speed over ground, magnitude; clamped >= 0
   std::uint8_t water_reference_type = 0xFF;  ///< byte 6, raw (0xFF = NA)
   std::uint8_t speed_direction = 0x0F;       ///< byte 7 bits 1-4, raw (0xF = NA)
 

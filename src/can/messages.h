@@ -1,4 +1,4 @@
-// Pure encode/decode of every message of the steering network (shared/brief/CAN-DATABASE.md):
+// Pure encode/decode of every message of the steering network (docs/can-database.md):
 // the umbrella header of the message families, one header each (gnss_messages.h,
 // steering_messages.h, guidance_messages.h, valve_messages.h, network_messages.h; what they
 // share: message_types.h), and the table of every message, kMessageSpecs.

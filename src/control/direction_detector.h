@@ -1,5 +1,5 @@
 // Wanted direction of motion of a (possibly noisy) target, for the static-friction impulse
-// (SYSTEM.md 6). The thesis rule takes the sign of the filtered target rate with a fixed
+// (docs/system.md 6). The thesis rule takes the sign of the filtered target rate with a fixed
 // +-0.05 deg/s band of "no direction"; on a GNSS-noisy path target that sign flips on every
 // fix and re-arms the impulse each time. This detector is a position hysteresis whose band is
 // scaled to the target's noise:

@@ -1,4 +1,4 @@
-// The EPS module's own controller (the baseline steering system, SYSTEM.md 2 and 7).
+// The EPS module's own controller (the baseline steering system, docs/system.md 2 and 7).
 //
 // The module follows Target Angle with its motor on the steering column. It converts the target
 // steered angle to a column angle with its configured steering ratio and runs a PID on the
@@ -16,7 +16,7 @@
 // Thermal (I2t) protection of the motor: h' = ((T_m / T_cont)^2 - h) / tau_th; T_lim = T_peak
 // until h reaches 1, then T_cont until h falls back below 0.9.
 // kind = "delay_aware" (beyond the thesis; its remedy "an additional control algorithm that
-// considers the delay characteristics of the actuator", SYSTEM.md 4.3): the reference is built
+// considers the delay characteristics of the actuator", docs/system.md 4.3): the reference is built
 // from the target predicted over the module's delay, plus the orbitrol's dead band in the wanted
 // direction (the column must lead the metering rotor by it for oil to flow):
 //   r_f += dt / (dt + T_p) * ((target - target_last) / dt - r_f)          target rate

@@ -1,7 +1,7 @@
 // A delay-aware steering controller for the EHPV: a Smith predictor built on the identified
-// model of the thesis (the inverse valve transform, SYSTEM.md 4.2, read forwards as a rate
+// model of the thesis (the inverse valve transform, docs/system.md 4.2, read forwards as a rate
 // model) and the valve's transport delay, with target prediction over that delay, integral
-// action on the predicted error and the static-friction impulse of SYSTEM.md 6 armed by a
+// action on the predicted error and the static-friction impulse of docs/system.md 6 armed by a
 // noise-scaled hysteresis on the target's direction (control/direction_detector.h).
 //
 // Inputs : SteeringControllerInputs (target, measured, engaged, optional target rate).
@@ -24,7 +24,7 @@
 //   rate demand  w_d = k_ff r_f + Kp e_p + I
 //   set-point    sp_p = sign(w_d) a exp(b |w_d|)  (0 when w_d = 0)
 //   impulse      armed when the hysteresis direction changes; fires when |e_p| > e_th and
-//                sign(e_p) = direction: +-I_sf for d seconds (as SYSTEM.md 6)
+//                sign(e_p) = direction: +-I_sf for d seconds (as docs/system.md 6)
 //   setpoint     = clamp(sp_p + sp_sf, -max_setpoint, max_setpoint)
 // With a perfect model the loop the gains see is the delay-free integrator theta' = w(u):
 // Kp sets its bandwidth without the dead time's phase loss; a model error shows up as

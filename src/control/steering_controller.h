@@ -1,4 +1,4 @@
-// The steering controller of the EHPV (SYSTEM.md 6): a proportional controller on the angle
+// The steering controller of the EHPV (docs/system.md 6): a proportional controller on the angle
 // error plus three feedforward compensators, each switchable on its own.
 //
 // Inputs : target steered angle [deg], measured steered angle [deg], engaged flag.
@@ -6,7 +6,7 @@
 // Equations (k_sp = 250 / 50 set-point units per deg/s: +-250 means +-50 deg/s):
 //   e        = target_f - measured_f     optional first-order low-pass (cut-off f_c) on the
 //              target (a prefilter: target_f, also differentiated for sp_dt) or on the
-//              measured angle (measured_f); off by default (SYSTEM.md 6)
+//              measured angle (measured_f); off by default (docs/system.md 6)
 //   x        = k_sp * Kp * e                                   proportional rate demand
 //   sp_db    = sign(x) * a * exp((b / k_sp) * |x|)   with dead-band compensation (inverse valve
 //              transform, a = 32.569, b = 0.0408 per deg/s), else sp_db = x
@@ -35,7 +35,7 @@ enum class ControllerKind { kThesis, kSmith };
 /// How the static-friction impulse finds the wanted direction.
 enum class DirectionDetection { kThesis, kHysteresis };
 
-/// Where the optional 0.83 Hz low-pass acts (SYSTEM.md 6: the thesis names no signal).
+/// Where the optional 0.83 Hz low-pass acts (docs/system.md 6: the thesis names no signal).
 enum class LowPass { kOff, kTarget, kMeasured };
 
 struct SteeringControllerParams {

@@ -3,7 +3,7 @@
 // in column degrees). Its output is the motor torque command (Kt x current reference) that
 // the drive's current regulator follows (plant/hydrostatic_valve.h).
 // The module reacts to a new target only after its processing latency (the thesis measured the
-// EPS starting to discharge oil ~0.2 s after a step; SYSTEM.md 5). A target older than the
+// EPS starting to discharge oil ~0.2 s after a step; docs/system.md 5). A target older than the
 // timeout, or auto-steer off, releases the motor (zero torque).
 #pragma once
 

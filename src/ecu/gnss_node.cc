@@ -11,7 +11,7 @@ void GnssNodeConfig::Validate() const {
   gnss.Validate();
   ins.Validate();
   RequireInRange("gnss.publish_period_s", ToSeconds(publish_period_ns), 0.01, 1.0);
-  RequireInRange("gnss.speed_noise_std_mps", speed_noise_std_mps, 0.0, 1.0);
+  RequireInRange("gnss.speed_noise_std_m_s", speed_noise_std_m_s, 0.0, 1.0);
   if (gnss.latency_s + gnss.period_s >= 0.9 * 1e-3 * static_cast<double>(GnssNode::kHistoryMs)) {
     ThrowConfigError("gnss.latency_s", fmt::format("{}", gnss.latency_s),
                      fmt::format("latency + period must stay below {} s for dead reckoning",
@@ -52,14 +52,14 @@ void GnssNode::Tick(TimeNs now, const GnssTruth& truth) {
 
   // Sensors: INS every 10 ms, Doppler speed with the INS, fixes at 5 Hz with latency.
   if (ins_.Step({truth.yaw_rad, truth.yaw_rate_rad_s}, now)) {
-    speed_meas_mps_ = std::max(0.0, truth.speed_mps + config_.speed_noise_std_mps * normal_(rng_));
+    speed_meas_m_s_ = std::max(0.0, truth.speed_m_s + config_.speed_noise_std_m_s * normal_(rng_));
   }
   // Odometer: displacement along the INS heading at the measured speed.
   if (last_tick_ >= 0 && now > last_tick_) {
     const double dt = ToSeconds(now - last_tick_);
     const double h = ins_.sample().heading_rad;
-    odometer_.east_m += speed_meas_mps_ * dt * std::cos(h);
-    odometer_.north_m += speed_meas_mps_ * dt * std::sin(h);
+    odometer_.east_m += speed_meas_m_s_ * dt * std::cos(h);
+    odometer_.north_m += speed_meas_m_s_ * dt * std::sin(h);
   }
   last_tick_ = now;
   odometer_.t = now;
@@ -110,7 +110,7 @@ void GnssNode::Publish(TimeNs now) {
   stats_.published_yaw_rad = yaw;
   can::Speed speed;
   speed.sid = sid;
-  speed.ground_speed_mps = speed_meas_mps_;
+  speed.ground_speed_m_s = speed_meas_m_s_;
   send(can::Encode(speed, sa));
   can::Attitude att;
   att.sid = sid;

@@ -1,4 +1,4 @@
-// The GNSS/INS receiver (SPAN-CPT) as a network node on channel 1 (CAN-DATABASE.md 1-4).
+// The GNSS/INS receiver (SPAN-CPT) as a network node on channel 1 (docs/can-database.md 1-4).
 //   input : the tractor's true antenna position, yaw, yaw rate and speed (the twin's truth),
 //           and whether RTK corrections are available
 //   tx ch1: GNSS Position Rapid Update 129025 (every 100 ms), Vessel Heading 127250 (every
@@ -33,7 +33,7 @@ struct GnssNodeConfig {
   /// 129025 and 127250 (database: 100 ms), 128259 and 127257 with them (ecu/network.h)
   TimeNs publish_period_ns = Schedule(MessageId::kGnssPosition).period_ns;
   bool dead_reckoning = true;
-  double speed_noise_std_mps = 0.01;  ///< Doppler speed over ground (project choice)
+  double speed_noise_std_m_s = 0.01;  ///< Doppler speed over ground (project choice)
   void Validate() const;
 };
 
@@ -41,7 +41,7 @@ struct GnssTruth {
   vehicle::Enu antenna;
   double yaw_rad = 0.0;
   double yaw_rate_rad_s = 0.0;
-  double speed_mps = 0.0;
+  double speed_m_s = 0.0;
   bool rtk_available = true;
 };
 
@@ -91,7 +91,7 @@ class GnssNode {
   DrSample odometer_;
   DrSample odometer_at_fix_;
   TimeNs last_tick_ = -1;
-  double speed_meas_mps_ = 0.0;
+  double speed_meas_m_s_ = 0.0;
   TimeNs next_publish_ = 0;
   std::uint8_t sid_ = 0;
   GnssNodeStats stats_;

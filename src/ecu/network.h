@@ -1,5 +1,5 @@
-// The timing of the whole steering network in one place (STYLE.md 10; SYSTEM.md 7;
-// CAN-DATABASE.md). Every node takes its message periods from this table; each row points at
+// The timing of the whole steering network in one place (STYLE.md 10; docs/system.md 7;
+// docs/can-database.md). Every node takes its message periods from this table; each row points at
 // its message's database row (can::kMessageSpecs) for name, identifier and priority.
 //
 // Channel 1: 500 kbit/s (EPS, path tracker / target source, VT, GNSS/INS, steering ECU).
@@ -72,7 +72,7 @@ constexpr const can::MessageSpec* Spec(std::uint32_t id_or_pgn, bool extended) {
 // The control loop runs at 100 Hz, so the messages that close it run every 10 ms.
 inline constexpr std::string_view kControlLoopPeriod =
     "the 100 Hz control loop: the ISO 11783-7 nominal 100 ms would add up to 100 ms of dead time; "
-    "10 ms is the Auxiliary Valve Command's recommended minimum gap (CAN-DATABASE.md 9)";
+    "10 ms is the Auxiliary Valve Command's recommended minimum gap (docs/can-database.md 9)";
 inline constexpr std::string_view kWithThePosition =
     "no period in the database: one set per GNSS/INS publication, with position and heading";
 }  // namespace detail

@@ -38,7 +38,7 @@ void PathTrackerConfig::Validate() const {
   RequireInRange("tracker.kd_per_m", chained_form.kd_per_m, 1e-6, 100.0);
   RequireInRange("tracker.lookahead_m", pure_pursuit.lookahead_m, 0.1, 100.0);
   RequireInRange("tracker.stanley_gain_per_s", stanley.gain_per_s, 1e-3, 100.0);
-  RequireInRange("tracker.stanley_softening_mps", stanley.softening_mps, 1e-3, 100.0);
+  RequireInRange("tracker.stanley_softening_m_s", stanley.softening_m_s, 1e-3, 100.0);
   RequireInRange("tractor.wheelbase_m", wheelbase_m, 0.5, 10.0);
   RequireInRange("tractor.antenna_forward_m", antenna_forward_m, -10.0, 10.0);
   RequireInRange("tractor.antenna_height_m", antenna_height_m, 0.0, 10.0);
@@ -134,7 +134,7 @@ void PathTrackerNode::Tick(TimeNs now) {
           Fail(TrackerFault::kGnssRejected);
           break;
         }
-        if (d.value.ground_speed_mps) speed_mps_ = *d.value.ground_speed_mps;
+        if (d.value.ground_speed_m_s) speed_m_s_ = *d.value.ground_speed_m_s;
         break;
       }
       default:
@@ -146,7 +146,7 @@ void PathTrackerNode::Tick(TimeNs now) {
                      now - heading_time_ <= config_.gnss_timeout_ns;
   if (new_position && have_heading_ && !status_.finished && status_.fault == TrackerFault::kNone) Update();
   if (!std::isfinite(east_m_) || !std::isfinite(north_m_) || !std::isfinite(yaw_rad_) ||
-      !std::isfinite(speed_mps_) || !std::isfinite(target_rad_) || !std::isfinite(status_.lateral_m) ||
+      !std::isfinite(speed_m_s_) || !std::isfinite(target_rad_) || !std::isfinite(status_.lateral_m) ||
       !std::isfinite(status_.heading_error_rad)) {
     if (status_.fault == TrackerFault::kNone) status_.fault = TrackerFault::kNonFiniteState;
     target_rad_ = 0.0;
@@ -186,7 +186,7 @@ void PathTrackerNode::Update() {
     case TrackingLaw::kStanley: {
       const double fx = rx + config_.wheelbase_m * c, fy = ry + config_.wheelbase_m * sn;
       const auto front = path_.Project(fx, fy, yaw_rad_, proj.point.s_m + config_.wheelbase_m);
-      out = stanley_.Step({front.lateral_m, front.heading_error_rad, speed_mps_});
+      out = stanley_.Step({front.lateral_m, front.heading_error_rad, speed_m_s_});
       break;
     }
     case TrackingLaw::kDelayCompensated: {
@@ -196,7 +196,7 @@ void PathTrackerNode::Update() {
         crab_->Push(ToSeconds(position_time_), {rx, ry, yaw_rad_});
         beta = crab_->crab_rad();
       }
-      out = delay_comp_.Step(path_, {rx, ry, yaw_rad_ + beta}, speed_mps_, ToSeconds(position_time_), proj.point.s_m).out;
+      out = delay_comp_.Step(path_, {rx, ry, yaw_rad_ + beta}, speed_m_s_, ToSeconds(position_time_), proj.point.s_m).out;
       break;
     }
   }

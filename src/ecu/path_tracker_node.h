@@ -1,4 +1,4 @@
-// The path-tracking system (the thesis's interface console, SYSTEM.md 9) as a node on channel 1.
+// The path-tracking system (the thesis's interface console, docs/system.md 9) as a node on channel 1.
 //   rx ch1: GNSS Position Rapid Update 129025, Vessel Heading 127250, Speed 128259 (from the
 //           GNSS/INS receiver, any source address)
 //   tx ch1: Target Angle 0x600 every 10 ms (auto-steer on while tracking), or - for a
@@ -7,7 +7,7 @@
 //   1. antenna (lat, lon) -> local ENU (LocalFrame), rear-axle centre = antenna - antenna_forward
 //      along the heading (no roll: the antenna's height does not move it sideways);
 //   2. projection on the path near the previous abscissa (Path::Project, hinted);
-//   3. chained form (SYSTEM.md 9) / pure pursuit (goal at s + lookahead) / Stanley (front axle) /
+//   3. chained form (docs/system.md 9) / pure pursuit (goal at s + lookahead) / Stanley (front axle) /
 //      delay-compensated chained form (the pose predicted over the steering loop's delay from
 //      the commands already sent, speed-scheduled gains: guidance/delay_compensated.h);
 //   4. the steer angle is held and sent until the next position.
@@ -114,7 +114,7 @@ class PathTrackerNode {
   bool started_ = false;
   bool have_position_ = false, have_heading_ = false;
   TimeNs position_time_ = 0, heading_time_ = 0;
-  double east_m_ = 0.0, north_m_ = 0.0, yaw_rad_ = 0.0, speed_mps_ = 0.0;
+  double east_m_ = 0.0, north_m_ = 0.0, yaw_rad_ = 0.0, speed_m_s_ = 0.0;
   double target_rad_ = 0.0;
   TimeNs next_target_angle_ = 0, next_guidance_ = 0;
   PathTrackerStatus status_;

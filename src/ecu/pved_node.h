@@ -1,7 +1,7 @@
 // The EHPV's digital actuator (PVED-CC) as a network node on channel 2.
 //   rx: Auxiliary Valve Command PGN 65072 + valve number -> spool command (set-point / 250)
 //   tx: Auxiliary Valve Estimated Flow PGN 65040 + valve number, every 100 ms
-// No command for the timeout (300 ms default, CAN-DATABASE.md 9) blocks the valve on the
+// No command for the timeout (300 ms default, docs/can-database.md 9) blocks the valve on the
 // actuator's own authority, whatever the ECU does: the node polls every poll_period and blocks
 // at the last poll before the deadline, so the valve is blocked within the timeout of the last
 // command, never a poll later. Like every ISOBUS node it claims its address

@@ -19,7 +19,7 @@ void SteeringEcuConfig::Validate() const {
   if (valve_number > can::kMaxValveNumber) {
     ThrowConfigError("ecu.valve_number", fmt::format("{}", valve_number), "must be 0..15");
   }
-  // Auxiliary Valve Commands must be at least 10 ms apart (CAN-DATABASE.md 9).
+  // Auxiliary Valve Commands must be at least 10 ms apart (docs/can-database.md 9).
   RequireInRange("ecu.control_period_s", ToSeconds(control_period_ns), 0.010, 1.0);
   RequireInRange("ecu.target_timeout_s", ToSeconds(target_timeout_ns), 0.005, 10.0);
   RequireInRange("ecu.wheel_angle_timeout_s", ToSeconds(wheel_angle_timeout_ns), 0.005, 10.0);

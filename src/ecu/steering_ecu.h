@@ -1,5 +1,5 @@
 // The steering ECU node: wires the pure SteeringController to CAN frames, timeouts and a
-// lifecycle (SYSTEM.md 6-7). It sees the world only through frames:
+// lifecycle (docs/system.md 6-7). It sees the world only through frames:
 //   rx channel 1: Target Angle 0x600 (mode on/off + target steered angle)
 //   rx channel 1: Guidance System Command PGN 44288 to our address (steer-ready interface, as a
 //                 Danfoss PVED-CL: curvature + "intended for steering"; the thesis's VT also
@@ -121,7 +121,7 @@ struct SteeringEcuConfig {
   bool extend_is_left = true;         ///< plumbing: the extend port steers left
   /// ISO 11783-5 NAME (project values: identity 0x19, function 0x82 = steering control is a
   /// project choice; industry group 2, agricultural). Not self-configurable: the thesis's
-  /// network uses fixed addresses (CAN-DATABASE.md).
+  /// network uses fixed addresses (docs/can-database.md).
   can::Name name{.identity_number = 0x19, .manufacturer_code = can::kEhsteerManufacturerCode, .function = 0x82,
                  .device_class = 1, .self_configurable_address = false};
 

@@ -201,7 +201,7 @@ nlohmann::json RunDocument(const Scenario& sc, const RunCalibration& cal, const 
                             : (sc.tau_dt_given ? std::string("scenario")
                                                : "identified (identify deadtime --method " + ToString(sc.tau_dt_method) + ")")},
       {"hil_orifice_area_mm2", first.hil_orifice_area_mm2},
-      {"hil_orifice_source", cal.orifice_sized ? "sized from the sine's peak piston speed (SYSTEM.md 4.4)" : "scenario"},
+      {"hil_orifice_source", cal.orifice_sized ? "sized from the sine's peak piston speed (docs/system.md 4.4)" : "scenario"},
       {"plant_step_s", sc.sim.plant_step_s},
       {"duration_s", sc.sim.duration_s},
       {"repetitions", reps},
@@ -211,7 +211,7 @@ nlohmann::json RunDocument(const Scenario& sc, const RunCalibration& cal, const 
     doc["config"]["field"] = {
         {"speed_kmh", f.speed_kmh},
         {"steering_load_n", sc.sim.load.kind == sim::LoadKind::kField
-                                ? nlohmann::json(vehicle::SteeringLoadFromSpeed(f.speed_mps()))
+                                ? nlohmann::json(vehicle::SteeringLoadFromSpeed(f.speed_m_s()))
                                 : nlohmann::json(nullptr)},
         {"path", has_path ? nlohmann::json(path->length_m()) : nlohmann::json(nullptr)},
         {"tracker_law", has_path ? nlohmann::json(ecu::ToString(f.tracker.law)) : nlohmann::json(nullptr)},

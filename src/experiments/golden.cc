@@ -129,17 +129,17 @@ const std::vector<GoldenTolerance>& GoldenTolerances() {
       {"setpoint", 0.5, "set-point (of 250)",
        "half a count of the Auxiliary Valve Command's flow byte (0.4 %/bit): less never reaches the valve"},
       {"spool", 1e-3, "fraction of stroke",
-       "0.1 % of the 7 mm stroke (7 um), under the PVED-CC's 0.29 % ripple (DATASHEETS.md 3, PVEDCC-TI p. 7)"},
+       "0.1 % of the 7 mm stroke (7 um), under the PVED-CC's 0.29 % ripple (docs/datasheets.md 3, PVEDCC-TI p. 7)"},
       {"column_deg", 0.05, "deg (steering column)",
-       "a twentieth of a column degree: the orbitrol's overlap is +-5 deg (SYSTEM.md 4.3)"},
+       "a twentieth of a column degree: the orbitrol's overlap is +-5 deg (docs/system.md 4.3)"},
       {"_deg", 0.01, "deg",
-       "a hundredth of a degree: 1/500 of the 5 deg sine, 1/1000 of the 10 deg step (SYSTEM.md 10); "
+       "a hundredth of a degree: 1/500 of the 5 deg sine, 1/1000 of the 10 deg step (docs/system.md 10); "
        "a model change that matters moves the steered angle by more"},
-      {"_bar", 0.05, "bar", "0.05 bar: 1/7000 of the 0-35 MPa pressure sensors' span (SYSTEM.md 2), 1/200 of the PVP's 9-10 bar neutral pressure"},
-      {"_n", 1.0, "N", "1 N, a thousandth of the 1 tf force sensor's span (SYSTEM.md 2)"},
+      {"_bar", 0.05, "bar", "0.05 bar: 1/7000 of the 0-35 MPa pressure sensors' span (docs/system.md 2), 1/200 of the PVP's 9-10 bar neutral pressure"},
+      {"_n", 1.0, "N", "1 N, a thousandth of the 1 tf force sensor's span (docs/system.md 2)"},
       {"_lpm", 0.01, "L/min", "0.01 L/min, 1/1000 of the 9.5-19.3 L/min pump flows of the thesis"},
-      {"_nm", 1e-3, "N m", "1 mN m, 1/500 of the EPS motor's 0.52 N m continuous torque (SYSTEM.md 2)"},
-      {"_m", 1e-3, "m", "1 mm, a tenth of the RTK receiver's 1 cm (SYSTEM.md 2); tracking is scored in cm"},
+      {"_nm", 1e-3, "N m", "1 mN m, 1/500 of the EPS motor's 0.52 N m continuous torque (docs/system.md 2)"},
+      {"_m", 1e-3, "m", "1 mm, a tenth of the RTK receiver's 1 cm (docs/system.md 2); tracking is scored in cm"},
   };
   return rules;
 }

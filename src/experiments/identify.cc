@@ -112,7 +112,7 @@ DeadTimeMethod ParseDeadTimeMethod(const std::string& field, const std::string& 
 
 namespace {
 constexpr double kDtStepDeg = 5.0;        // first-motion: the step
-constexpr double kDtSineAmplitudeDeg = 5.0;  // sine-lag: the thesis's HIL sine (SYSTEM.md 10)
+constexpr double kDtSineAmplitudeDeg = 5.0;  // sine-lag: the thesis's HIL sine (docs/system.md 10)
 constexpr double kDtSineFrequencyHz = 0.25;
 constexpr double kDtRunInS = 2.0;
 constexpr int kDtSinePeriods = 3;

@@ -9,7 +9,7 @@
 // The pump flow sets the ideal gear-pump flow V n; an optional load is a constant force opposing
 // the motion at the cylinder (on top of the rig's load-cylinder seals), so a curve measured
 // under load differs from the unloaded one only through the model's physics (docs/plant.md).
-// Dead time tau_DT (SYSTEM.md 6, eq. 9-11: q_o(t) = q_i(t - tau)), two identifications on the
+// Dead time tau_DT (docs/system.md 6, eq. 9-11: q_o(t) = q_i(t - tau)), two identifications on the
 // closed loop of the scenario with the dead-time and static-friction terms off (the loop the
 // dead-time term will be added to; its dead-band setting kept):
 //   first-motion: a 5 deg target step; tau = time from the step until the measured angle first

@@ -6,12 +6,12 @@
 // naming no key, so a key added or renamed elsewhere shows up at once.
 //
 // Kinds (docs/plant.md, "What was fitted and what is predicted"):
-//   thesis     - a statement of the thesis, with its section of SYSTEM.md;
-//   datasheet  - a figure of a datasheet, with its document and page as DATASHEETS.md gives them;
+//   thesis     - a statement of the thesis, with its section of docs/system.md;
+//   datasheet  - a figure of a datasheet, with its document and page as docs/datasheets.md gives them;
 //   fitted     - a project value set so that the twin shows a thesis figure: an input of the
 //                calibration, so a test of that figure guards the fit and predicts nothing;
 //   choice     - a project choice, with its rule;
-//   test       - the set-up of a test (SYSTEM.md 10) or of the run (duration, logging, metrics);
+//   test       - the set-up of a test (docs/system.md 10) or of the run (duration, logging, metrics);
 //   label      - text, not a parameter (left out of the ledger).
 #pragma once
 

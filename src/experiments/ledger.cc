@@ -47,11 +47,11 @@ std::vector<LedgerRow> CodeOnlyRows() {
   const auto kmh = [](double v) { return fmt::format("{:.0f}", vehicle::SteeringLoadFromSpeed(v / 3.6)); };
   return {
       {"(code) ehpv metering_area_mm2", "fitted", table,
-       "derived once from the SYSTEM.md 4.2 fit at 19.3 L/min and 40 C (spool fraction:mm2; docs/plant.md, Calibration)",
+       "derived once from the docs/system.md 4.2 fit at 19.3 L/min and 40 C (spool fraction:mm2; docs/plant.md, Calibration)",
        ""},
       {"(code) field load vs speed", "thesis",
        fmt::format("0 km/h {} N, 1 km/h {} N, 3 km/h {} N", kmh(0.0), kmh(1.0), kmh(3.0)),
-       "SYSTEM.md 4.4: 9380 N standing, 1548 N at 1 km/h, 1165 N at 3 km/h (cylinder force)", ""},
+       "docs/system.md 4.4: 9380 N standing, 1548 N at 1 km/h, 1165 N at 3 km/h (cylinder force)", ""},
       {"(code) cylinder end_stop_stiffness_n_m", "choice", fmt::format("{}", c.plant.cylinder.end_stop_stiffness_n_m),
        "rule (numerics): stiff enough that relief pressure (26.5 kN) pushes the piston only 1.3 mm past it", ""},
       {"(code) cylinder end_stop_damping_n_s_m", "choice", fmt::format("{}", c.plant.cylinder.end_stop_damping_n_s_m),
@@ -98,7 +98,7 @@ std::vector<LedgerRow> BuildLedger(const std::vector<Scenario>& scenarios) {
 
 std::string LedgerText(const std::vector<LedgerRow>& rows) {
   std::string out = "Calibration ledger: every parameter of the twin, its value and where it comes from\n";
-  out += "(thesis: SYSTEM.md section; datasheet: DATASHEETS.md document and page; fitted: set so the twin shows a\n"
+  out += "(thesis: docs/system.md section; datasheet: docs/datasheets.md document and page; fitted: set so the twin shows a\n"
          "thesis figure - tests of that figure are regression guards, not predictions; choice: the project's rule;\n"
          "test: the test's set-up). " + Counts(rows) + "\n";
   out += fmt::format("{:<38} {:<9} {:<14} {}\n", "key", "kind", "value", "source");
@@ -113,7 +113,7 @@ std::string LedgerText(const std::vector<LedgerRow>& rows) {
 std::string LedgerHtml(const std::vector<LedgerRow>& rows) {
   std::string h = "<section id=\"ledger\">\n<h2>Calibration ledger</h2>\n";
   h += "<p>Every parameter of the twin, its value and where it comes from: <b>thesis</b> (a statement, with its "
-       "section of SYSTEM.md), <b>datasheet</b> (DATASHEETS.md: document and page), <b>fitted</b> (set so that "
+       "section of docs/system.md), <b>datasheet</b> (docs/datasheets.md: document and page), <b>fitted</b> (set so that "
        "the twin shows a thesis figure: a test of that figure guards the fit and predicts nothing), "
        "<b>choice</b> (the project's rule), <b>test</b> (the test's set-up). " +
        HtmlEscape(Counts(rows)) + "</p>\n";

@@ -139,8 +139,11 @@ void WriteScript(const std::string& script_path, const std::string& script) {
 // Runs `gnuplot <script_path>` directly (no shell: nothing in the path is interpreted), with
 // its stdout and stderr collected; returns the exit status (-1 when it did not exit normally).
 int RunGnuplot(const std::string& script_path, std::string& messages) {
+  // Close-on-exec: a gnuplot started by another thread (reproduce runs scenarios in parallel)
+  // must not inherit this pipe, or this read would wait for that gnuplot too. The child's
+  // stdout / stderr, made by dup2, stay open across its exec.
   int fds[2];
-  if (::pipe(fds) != 0) throw std::runtime_error("cannot create a pipe for gnuplot");
+  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("cannot create a pipe for gnuplot");
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);

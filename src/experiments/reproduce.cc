@@ -49,7 +49,7 @@ std::string PlusMinus(const nlohmann::json& m, const nlohmann::json& sd, const s
   return out + " " + unit;
 }
 
-// The thesis's comparison (SYSTEM.md 10): bar charts of the RMS errors, EPS versus EHPV.
+// The thesis's comparison (docs/system.md 10): bar charts of the RMS errors, EPS versus EHPV.
 ReportEntry CompareSystems(const std::vector<FieldPair>& pairs, const std::string& out_dir, std::ostream& table) {
   namespace fs = std::filesystem;
   ReportEntry e;
@@ -90,7 +90,7 @@ ReportEntry CompareSystems(const std::vector<FieldPair>& pairs, const std::strin
                    angle_labels, series, angle_values, angle_plot, angle_sd);
     e.plots.push_back(fs::path(angle_plot).filename().string());
     if (!track_labels.empty()) {
-      RenderBarChart("RMS tracking error, SYSTEM.md 10 (whiskers: +- standard deviation)", "RMS error (cm)",
+      RenderBarChart("RMS tracking error, docs/system.md 10 (whiskers: +- standard deviation)", "RMS error (cm)",
                      track_labels, series, track_values, track_plot, track_sd);
       e.plots.push_back(fs::path(track_plot).filename().string());
     }
@@ -318,7 +318,7 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
   table << valve.notes << "\n";
   if (opt.progress) std::cerr << "dead-time identification, both methods ...\n";
   ReportEntry dead;
-  dead.name = "dead-time identification (SYSTEM.md 6, eq. 9-11; docs/controllers.md)";
+  dead.name = "dead-time identification (docs/system.md 6, eq. 9-11; docs/controllers.md)";
   dead.notes = DeadTimesForReport(scenarios);
   if (!dead.notes.empty()) {
     entries.push_back(dead);
@@ -332,7 +332,7 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
   WriteHtmlReport(report, "ehsteer: the thesis's rig and field tests on the digital twin", entries, kColumns,
                   fmt::format("<p>{} scenarios from <code>{}</code>, run in {:.2f} s. Every figure "
                               "comes from the twin's physics and the calibration data of "
-                              "SYSTEM.md; the thesis's result tables were not used.</p>\n{}",
+                              "docs/system.md; the thesis's result tables were not used.</p>\n{}",
                               scenarios.size(), HtmlEscape(opt.scenario_dir), wall, LedgerHtml(ledger)));
   table << fmt::format("{} scenarios in {:.2f} s; report: {}\n", scenarios.size(), wall, report);
   return failed;

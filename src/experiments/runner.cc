@@ -22,7 +22,7 @@ double ResolveLoadOrifice(Scenario& s) {
   if (load.kind != sim::LoadKind::kHil || load.orifice_area_mm2 > 0.0 || load.peak_load_n <= 0.0) {
     return load.orifice_area_mm2;
   }
-  // SYSTEM.md 4.4: the orifice law turns the commanded sine's own peak piston speed into the
+  // docs/system.md 4.4: the orifice law turns the commanded sine's own peak piston speed into the
   // peak load; no run, no search on transient spikes.
   load.orifice_area_mm2 = sim::HilOrificeAreaM2(s.sim) * 1e6;
   return load.orifice_area_mm2;

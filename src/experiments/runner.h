@@ -46,10 +46,10 @@ struct RunOutput {
 /// "description", "metrics", "config", "run", "notes" and "outputs". Throws ConfigError on bad input,
 /// std::runtime_error when an output cannot be written.
 RunOutput RunScenario(Scenario scenario, const RunOptions& options);
-/// The scenario's tau_DT: as given, or identified on the same twin (SYSTEM.md 6).
+/// The scenario's tau_DT: as given, or identified on the same twin (docs/system.md 6).
 double ResolveDeadTime(Scenario& scenario);
 /// A HIL load given as a peak: the orifice area that gives the wanted peak load at the target's
-/// nominal peak piston speed (the orifice law, SYSTEM.md 4.4; no run). Sets
+/// nominal peak piston speed (the orifice law, docs/system.md 4.4; no run). Sets
 /// load.orifice_area_mm2 and returns it; any other load is returned unchanged.
 double ResolveLoadOrifice(Scenario& scenario);
 

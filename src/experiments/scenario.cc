@@ -171,7 +171,17 @@ class Registry {
         });
   }
 
+  // The keys by owner, in the order docs/scenarios.md and `ehsteer keys` list them.
   void Build() {
+    BuildRun();
+    BuildEcu();
+    BuildEps();
+    BuildPlant();
+    BuildField();
+  }
+
+  // The run itself, its target and the HIL / field load.
+  void BuildRun() {
     auto& c = s_.sim;
     String("name",
            [&c](const std::string& where, const std::string& v) {
@@ -217,7 +227,11 @@ class Registry {
     Number("load.discharge_coefficient", &hl.discharge_coefficient, 0.05, 1.0);
     Number("load.seal_static_friction_n", &hl.seal_static_friction_n, 0.0, 100000.0);
     Number("load.seal_coulomb_friction_n", &hl.seal_coulomb_friction_n, 0.0, 100000.0);
+  }
 
+  // The steering ECU: its controller, timeouts, plausibility check, accepted senders; the PVED-CC.
+  void BuildEcu() {
+    auto& c = s_.sim;
     auto& k = c.ecu.controller;
     Number("controller.kp_per_s", &k.kp_per_s, 0.0, 1000.0);
     Number("controller.max_rate_deg_s", &k.max_rate_deg_s, 0.1, 1000.0);
@@ -278,7 +292,11 @@ class Registry {
     String("ecu.accept_names", [&c](const std::string& where, const std::string& v) { c.ecu.accept_names = ParseNames(where, v); },
            [&c] { return FormatNames(c.ecu.accept_names); });
     Seconds("pved.command_timeout_s", &c.pved.command_timeout_ns, 0.01, 10.0);
+  }
 
+  // The EPS module and the motor, gears and column it drives.
+  void BuildEps() {
+    auto& c = s_.sim;
     auto& e = c.eps.controller;
     Number("eps.column_per_wheel_deg", &e.column_per_wheel_deg, 0.1, 100.0);
     Number("eps.kp_nm_per_deg", &e.kp_nm_per_deg, 0.0, 100.0);
@@ -331,7 +349,11 @@ class Registry {
     Number("hydrostatic.column_friction_nm", &h.column_friction_nm, 0.0, 100.0);
     Number("hydrostatic.pressure_friction_nm_per_mpa", &h.pressure_friction_nm_per_mpa, 0.0, 100.0);
     Number("hydrostatic.column_damping_nm_s_rad", &h.column_damping_nm_s_rad, 0.0, 100.0);
+  }
 
+  // The twin: valve, cylinder, oil, pump, sensor.
+  void BuildPlant() {
+    auto& c = s_.sim;
     auto& v = c.plant.ehpv;
     Number("ehpv.reaction_delay_s", &v.reaction_delay_s, 0.0, 0.5);
     Number("ehpv.neutral_to_full_s", &v.neutral_to_full_s, 0.001, 5.0);
@@ -385,7 +407,11 @@ class Registry {
     Number("sensor.noise_std_deg", &n.noise_std_deg, 0.0, 10.0);
     Number("sensor.sample_period_s", &n.sample_period_s, 0.0001, 1.0);
     Seed("sensor.seed", &n.seed);
+  }
 
+  // Field tests: tractor, GNSS/INS, path, tracker; and the repetitions.
+  void BuildField() {
+    auto& c = s_.sim;
     // Field tests (sim/field.h, docs/scenarios.md "Field tests")
     auto& f = c.field;
     Bool("field.enabled", &f.enabled);
@@ -421,7 +447,7 @@ class Registry {
     Seed("gnss.seed", &g.gnss.seed);
     Seconds("gnss.publish_period_s", &g.publish_period_ns, 0.01, 10.0);
     Bool("gnss.dead_reckoning", &g.dead_reckoning);
-    Number("gnss.speed_noise_std_mps", &g.speed_noise_std_mps, 0.0, 10.0);
+    Number("gnss.speed_noise_std_m_s", &g.speed_noise_std_m_s, 0.0, 10.0);
     Number("ins.period_s", &g.ins.period_s, 0.001, 1.0);
     Number("ins.gyro_bias_deg_h", &g.ins.gyro_bias_deg_h, -10000.0, 10000.0);
     Number("ins.angle_random_walk_deg_rt_h", &g.ins.angle_random_walk_deg_rt_h, 0.0, 100.0);
@@ -453,7 +479,7 @@ class Registry {
     Number("tracker.kd_per_m", &tk.chained_form.kd_per_m, 0.0, 100.0);
     Number("tracker.lookahead_m", &tk.pure_pursuit.lookahead_m, 0.1, 100.0);
     Number("tracker.stanley_gain_per_s", &tk.stanley.gain_per_s, 0.0, 100.0);
-    Number("tracker.stanley_softening_mps", &tk.stanley.softening_mps, 0.0, 100.0);
+    Number("tracker.stanley_softening_m_s", &tk.stanley.softening_m_s, 0.0, 100.0);
     Number("tracker.max_steer_deg", &tk.max_steer_deg, 1.0, 80.0);
     Enum("tracker.output", &tk.output,
          {{"target_angle", ecu::CommandSource::kTargetAngle}, {"guidance", ecu::CommandSource::kGuidance}});
@@ -464,6 +490,7 @@ class Registry {
     Number("tracker.crab_window_s", &tk.crab_window_s, 0.0, 5.0);
     Integer("repetitions", &s_.repetitions, 1, 100);
   }
+
 
   void Seed(const std::string& name, unsigned* field) {
     keys_.push_back({name, "integer",
@@ -486,6 +513,8 @@ class Registry {
 std::string RenamedHint(const std::string& key) {
   static const std::pair<const char*, const char*> kRenamed[] = {
       {"oil_temperature_c", "oil.temperature_c"},
+      {"gnss.speed_noise_std_mps", "gnss.speed_noise_std_m_s"},
+      {"tracker.stanley_softening_mps", "tracker.stanley_softening_m_s"},
   };
   for (const auto& [old_name, new_name] : kRenamed) {
     if (key == old_name) return fmt::format(" (renamed: it is {} now)", new_name);

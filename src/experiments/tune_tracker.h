@@ -1,10 +1,10 @@
-// The path tracker's gains by a stated rule (SYSTEM.md 9: the thesis gives none; docs/field.md).
+// The path tracker's gains by a stated rule (docs/system.md 9: the thesis gives none; docs/field.md).
 //
 // Rule: on the EHPV scenario given (the thesis's Test 2 line at 5.5 km/h), over a grid of the
 // chained form's error dynamics y'' + Kd y' + Kp y = 0 (per metre travelled), written as
 // Kp = w^2 and Kd = 2 zeta w:
 //   1. run the scenario as it is (all its repetitions) and take the mean RMS straight-line
-//      tracking error (SYSTEM.md 10);
+//      tracking error (docs/system.md 10);
 //   2. run it once more starting `offset_m` to the left of the line and take the overshoot: the
 //      largest excursion to the right of the line;
 //   3. the chosen gains have the least mean RMS among the grid points whose overshoot is at most

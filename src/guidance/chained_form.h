@@ -1,4 +1,4 @@
-// Chained-form path-tracking law (SYSTEM.md 9; Thuilot, Cariou, Martinet, Berducat), for the
+// Chained-form path-tracking law (docs/system.md 9; Thuilot, Cariou, Martinet, Berducat), for the
 // kinematic bicycle referred to the rear-axle centre and the path point M closest to it:
 //   s_dot  = v cos(th) / (1 - c y),   y_dot = v sin(th),
 //   th_dot = v ( tan(delta)/L - c cos(th) / (1 - c y) )

@@ -23,11 +23,11 @@ void DelayCompensatedParams::Validate() const {
   RequireInRange("tracker.max_bandwidth_rad_s", max_bandwidth_rad_per_s, 0.0, 100.0);
 }
 
-Gains ScheduledGains(const DelayCompensatedParams& p, double speed_mps) {
+Gains ScheduledGains(const DelayCompensatedParams& p, double speed_m_s) {
   const double w = std::sqrt(p.chained.kp_per_m2);
   const double zeta = p.chained.kd_per_m / (2.0 * w);
   double w_eff = w;
-  const double v = std::abs(speed_mps);
+  const double v = std::abs(speed_m_s);
   if (p.max_bandwidth_rad_per_s > 0.0 && w * v > p.max_bandwidth_rad_per_s) {
     w_eff = p.max_bandwidth_rad_per_s / v;
   }
@@ -68,7 +68,7 @@ Pose2 ArcStep(const Pose2& p, double steer_rad, double wheelbase_m, double dista
   return q;
 }
 
-Pose2 PredictPose(const Pose2& now, double speed_mps, double wheelbase_m, const SteerHistory& history,
+Pose2 PredictPose(const Pose2& now, double speed_m_s, double wheelbase_m, const SteerHistory& history,
                   double t_s, double horizon_s) {
   if (!(horizon_s > 0.0)) return now;
   // Command time runs over [t - horizon, t]; the vehicle time is that plus the horizon.
@@ -80,11 +80,11 @@ Pose2 PredictPose(const Pose2& now, double speed_mps, double wheelbase_m, const 
     const double ti = history.TimeAt(i);
     if (ti <= from) continue;
     if (ti > t_s) break;
-    p = ArcStep(p, steer, wheelbase_m, speed_mps * (ti - tau));
+    p = ArcStep(p, steer, wheelbase_m, speed_m_s * (ti - tau));
     tau = ti;
     steer = history.SteerAt(i);
   }
-  return ArcStep(p, steer, wheelbase_m, speed_mps * (t_s - tau));
+  return ArcStep(p, steer, wheelbase_m, speed_m_s * (t_s - tau));
 }
 
 CrabEstimator::CrabEstimator(double window_s) : window_s_(window_s) {
@@ -123,19 +123,19 @@ void CrabEstimator::Push(double t_s, const Pose2& q) {
 DelayCompensatedTracker::DelayCompensatedTracker(const DelayCompensatedParams& params)
     : params_((params.Validate(), params)), chained_(params.chained) {}
 
-DelayCompensatedOutputs DelayCompensatedTracker::Step(const Path& path, const Pose2& pose, double speed_mps,
+DelayCompensatedOutputs DelayCompensatedTracker::Step(const Path& path, const Pose2& pose, double speed_m_s,
                                                       double t_s, double hint_s_m) {
   DelayCompensatedOutputs r;
   if (!std::isfinite(pose.x_m) || !std::isfinite(pose.y_m) || !std::isfinite(pose.yaw_rad) ||
-      !std::isfinite(speed_mps) || !std::isfinite(t_s)) {
+      !std::isfinite(speed_m_s) || !std::isfinite(t_s)) {
     r.out.status = TrackerStatus::kNonFiniteInput;
     return r;
   }
-  r.predicted = PredictPose(pose, speed_mps, params_.chained.wheelbase_m, history_, t_s, params_.prediction_s);
+  r.predicted = PredictPose(pose, speed_m_s, params_.chained.wheelbase_m, history_, t_s, params_.prediction_s);
   // The prediction moves the pose at most v tau along the path: search around that.
-  const double hint = std::isfinite(hint_s_m) ? hint_s_m + speed_mps * params_.prediction_s : hint_s_m;
+  const double hint = std::isfinite(hint_s_m) ? hint_s_m + speed_m_s * params_.prediction_s : hint_s_m;
   r.projection = path.Project(r.predicted.x_m, r.predicted.y_m, r.predicted.yaw_rad, hint);
-  r.gains = ScheduledGains(params_, speed_mps);
+  r.gains = ScheduledGains(params_, speed_m_s);
   r.out = chained_.Step({r.projection.lateral_m, r.projection.heading_error_rad,
                          r.projection.point.curvature_per_m, r.projection.point.dcurvature_ds},
                         r.gains.kp_per_m2, r.gains.kd_per_m);

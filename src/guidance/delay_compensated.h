@@ -1,7 +1,7 @@
-// Delay-compensated chained-form law with speed-scheduled gains (issue 12 section 2; SYSTEM.md 9).
+// Delay-compensated chained-form law with speed-scheduled gains (issue 12 section 2; docs/system.md 9).
 //
 // The steering loop delivers a commanded angle late: the steered angle follows the target about
-// tau behind (SYSTEM.md 6: the sine lag of the closed loop, what `identify deadtime` measures as
+// tau behind (docs/system.md 6: the sine lag of the closed loop, what `identify deadtime` measures as
 // tau_DT). A steer computed now therefore acts on the state at t + tau. The law
 //   1. predicts the rear-axle pose at t + tau with the kinematic bicycle (no slip),
 //        x' = v cos(psi),  y' = v sin(psi),  psi' = v tan(delta) / L,
@@ -62,7 +62,7 @@ struct Gains {
 };
 
 /// The scheduled gains at speed v (equation 3 above).
-Gains ScheduledGains(const DelayCompensatedParams& p, double speed_mps);
+Gains ScheduledGains(const DelayCompensatedParams& p, double speed_m_s);
 
 /// Commands in force over time, newest last; a fixed ring (no allocation).
 class SteerHistory {
@@ -91,7 +91,7 @@ Pose2 ArcStep(const Pose2& p, double steer_rad, double wheelbase_m, double dista
 
 /// The pose at t + horizon, driven by the commands of `history` over [t - horizon, t] shifted by
 /// the horizon (equation 1 above). horizon <= 0: the pose unchanged.
-Pose2 PredictPose(const Pose2& now, double speed_mps, double wheelbase_m, const SteerHistory& history,
+Pose2 PredictPose(const Pose2& now, double speed_m_s, double wheelbase_m, const SteerHistory& history,
                   double t_s, double horizon_s);
 
 /// The crab angle of the rear axle from its measured track (equation above); fixed ring.
@@ -124,7 +124,7 @@ class DelayCompensatedTracker {
   explicit DelayCompensatedTracker(const DelayCompensatedParams& params);
   /// One law step at time t (equations 1-3), recording its output. `hint_s_m`: the abscissa
   /// near which to project the predicted pose (the current pose's projection).
-  DelayCompensatedOutputs Step(const Path& path, const Pose2& pose, double speed_mps, double t_s,
+  DelayCompensatedOutputs Step(const Path& path, const Pose2& pose, double speed_m_s, double t_s,
                                double hint_s_m);
   const DelayCompensatedParams& params() const { return params_; }
   const SteerHistory& history() const { return history_; }

@@ -47,7 +47,7 @@ TrackerOutputs PurePursuitTracker::Step(const PurePursuitInputs& in) const {
 
 void StanleyParams::Validate() const {
   RequirePositive("gain_per_s", gain_per_s);
-  RequirePositive("softening_mps", softening_mps);
+  RequirePositive("softening_m_s", softening_m_s);
   RequireInRange("max_steer_rad", max_steer_rad, 1e-6, kMaxSteerLimitRad);
 }
 
@@ -57,13 +57,13 @@ StanleyTracker::StanleyTracker(const StanleyParams& params) : params_(params) {
 
 TrackerOutputs StanleyTracker::Step(const StanleyInputs& in) const {
   if (!std::isfinite(in.front_lateral_m) || !std::isfinite(in.heading_error_rad) ||
-      !std::isfinite(in.speed_mps)) {
+      !std::isfinite(in.speed_m_s)) {
     return {0.0, TrackerStatus::kNonFiniteInput};
   }
   const double delta =
       -WrapAngle(in.heading_error_rad) -
       std::atan(params_.gain_per_s * in.front_lateral_m /
-                (params_.softening_mps + std::abs(in.speed_mps)));
+                (params_.softening_m_s + std::abs(in.speed_m_s)));
   return Clamp(delta, params_.max_steer_rad);
 }
 

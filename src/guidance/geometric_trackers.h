@@ -44,7 +44,7 @@ class PurePursuitTracker {
 
 struct StanleyParams {
   double gain_per_s = 1.0;       ///< k
-  double softening_mps = 0.5;    ///< keeps the law finite at standstill
+  double softening_m_s = 0.5;    ///< keeps the law finite at standstill
   double max_steer_rad = 0.61;
 
   void Validate() const;
@@ -53,7 +53,7 @@ struct StanleyParams {
 struct StanleyInputs {
   double front_lateral_m = 0.0;
   double heading_error_rad = 0.0;
-  double speed_mps = 0.0;
+  double speed_m_s = 0.0;
 };
 
 class StanleyTracker {

@@ -1,4 +1,4 @@
-// A reference path for auto-guidance (SYSTEM.md 9): a chain of segments - straight AB lines,
+// A reference path for auto-guidance (docs/system.md 9): a chain of segments - straight AB lines,
 // circular arcs and waypoint polylines (a polyline is stored as its straight pieces) -
 // parametrised by arc length s from 0 at the start.
 //
@@ -104,7 +104,7 @@ PathPoint SegmentPoint(const Segment& seg, double u_m);
 /// Wraps an angle to (-pi, pi].
 double WrapAngle(double a_rad);
 
-/// Thesis Test 1 (SYSTEM.md 10): three parallel straight rows of line_length_m, heading east,
+/// Thesis Test 1 (docs/system.md 10): three parallel straight rows of line_length_m, heading east,
 /// west, east, joined by two U-turn semicircles of turn_radius_m (left, then right), so the row
 /// spacing is 2 * turn_radius_m. Starts at (0, 0) heading east.
 struct Test1PathParams {

@@ -1,4 +1,4 @@
-// The thesis's path-tracking evaluation (SYSTEM.md 10): RMS tracking error of a driven
+// The thesis's path-tracking evaluation (docs/system.md 10): RMS tracking error of a driven
 // trajectory, computed against the path geometry (not the nearest recorded sample), separately
 // on straights and curves:
 //   straight: e = perpendicular distance to the segment's line

@@ -1,4 +1,4 @@
-// Steering cylinder: double-acting, double-rod (SYSTEM.md 2, 4.4; Table 1).
+// Steering cylinder: double-acting, double-rod (docs/system.md 2, 4.4; Table 1).
 //
 // Inputs : net flow into chamber A and B [m3/s], the HIL orifice load coefficient k
 //          (F_load = k v |v|, opposing motion), extra dry friction in series [N].

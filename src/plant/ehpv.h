@@ -1,4 +1,4 @@
-// EHPV: Danfoss PVG 32 proportional section with a PVED-CC digital actuator (SYSTEM.md 4.2).
+// EHPV: Danfoss PVG 32 proportional section with a PVED-CC digital actuator (docs/system.md 4.2).
 //
 // Inputs : spool command u in [-1, 1] (signed set-point / 250; PVED-CC curve 1 is linear),
 //          block flag (valve state "block" or fail-safe), pump flow, chamber pressures.

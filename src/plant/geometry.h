@@ -1,4 +1,4 @@
-// Stroke-to-steered-angle curve of the test tractor (SYSTEM.md 2: given in the thesis only as a
+// Stroke-to-steered-angle curve of the test tractor (docs/system.md 2: given in the thesis only as a
 // plot; this is the project's documented choice, see docs/plant.md).
 //
 //   delta = asin(x / R_arm)       x: cylinder stroke from centre [m], delta + = left

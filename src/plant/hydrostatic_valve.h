@@ -1,5 +1,5 @@
 // Hydrostatic steering valve ("orbitrol": spool + sleeve + metering rotor), open centre,
-// non-load-reaction, with the EPS motor geared to its column (SYSTEM.md 2, 4.3; docs/plant.md).
+// non-load-reaction, with the EPS motor geared to its column (docs/system.md 2, 4.3; docs/plant.md).
 //
 // Inputs : EPS motor torque command [N m] (the module's current reference times Kt), supply
 //          flow reaching the valve [m3/s], cylinder chamber pressures, the valve's supply pressure.
@@ -36,7 +36,7 @@
 
 namespace ehsteer::plant {
 
-/// The EPS motor and its drive (SYSTEM.md 2: 0.52 N m continuous, 0.84 N m peak, 204 W,
+/// The EPS motor and its drive (docs/system.md 2: 0.52 N m continuous, 0.84 N m peak, 204 W,
 /// 5200 rpm no load, rotor 0.706e-5 kg m2). Kt, R and L are derived from these once.
 struct EpsMotorParams {
   double supply_voltage_v = 12.0;          ///< tractor electrics; scales currents only

@@ -1,6 +1,6 @@
 // Steering loads.
 //
-// HIL load system (SYSTEM.md 4.4): a double-rod load cylinder in series with the steering
+// HIL load system (docs/system.md 4.4): a double-rod load cylinder in series with the steering
 // cylinder, its chambers joined through a proportional orifice valve of area Apv. With the
 // incompressible model  Qp = cd Apv sqrt(2/rho (Pp1 - Pp2)),  Qp = Ap ydot:
 //   Fp = rho Ap^3 / (2 cd^2) * (ydot / Apv)^2 * sign(ydot)  =  k ydot |ydot|.
@@ -8,7 +8,7 @@
 // the model finds the orifice: Apv = ydot_peak * sqrt(rho Ap^3 / (2 cd^2 F_peak)).
 // The load cylinder's own seals add dry friction whenever it is fitted (every HIL test).
 // Tractor load: king-pin and tyre resistance as a Coulomb force measured at the cylinder
-// (656 N with the front axle raised, SYSTEM.md 4.4); it adds to the cylinder's seal friction.
+// (656 N with the front axle raised, docs/system.md 4.4); it adds to the cylinder's seal friction.
 #pragma once
 
 namespace ehsteer::plant {

@@ -1,7 +1,7 @@
 // Hydraulic oil: viscosity versus temperature, discharge coefficient versus flow regime, and
 // the turbulent orifice equation used by every valve of the twin.
 //
-// Equations (SYSTEM.md 4.1; theory in docs/plant.md):
+// Equations (docs/system.md 4.1; theory in docs/plant.md):
 //   eta(theta) = eta0 * exp(-lambda * (theta - theta0))            dynamic viscosity [Pa s]
 //   Re         = rho * v * d_h / eta,  v = sqrt(2 |dp| / rho)        orifice Reynolds number
 //   Cd         = 1 / sqrt(k1 / Re + k2)                              discharge coefficient

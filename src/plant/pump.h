@@ -1,4 +1,4 @@
-// Supply side of the steering circuit (SYSTEM.md 3): the fixed-displacement gear pump with its
+// Supply side of the steering circuit (docs/system.md 3): the fixed-displacement gear pump with its
 // relief valve, and the PVG 32's open-centre pump-side module (PVP) that feeds the EHPV's work
 // section and passes the surplus flow on to the hydrostatic valve. Theory: docs/plant.md.
 //

@@ -1,5 +1,5 @@
 // The digital twin of the steering hydraulics: pump, EHPV, hydrostatic valve with EPS,
-// steering cylinder, load and wheel-angle sensor, wired as in SYSTEM.md 3.
+// steering cylinder, load and wheel-angle sensor, wired as in docs/system.md 3.
 //
 // Inputs (SteeringPlantInputs): pump flow [L/min], automatic mode
 //   (directional valve energised: pump flow passes the EHPV first), EHPV spool command

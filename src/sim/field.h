@@ -1,4 +1,4 @@
-// The field tests (SYSTEM.md 10, issue 4): the steering twin on a driving tractor.
+// The field tests (docs/system.md 10, issue 4): the steering twin on a driving tractor.
 //
 // With FieldConfig::enabled the closed loop of hil_simulation.h gains, every millisecond:
 //   tractor  : vehicle::Tractor (kinematic bicycle, seeded slip and yaw roughness) driven by the
@@ -9,7 +9,7 @@
 //              source: it reads the GNSS frames and sends Target Angle (or Guidance System
 //              Command) to the steering ECU; the run ends when it reaches the path's end;
 //   load     : LoadKind::kField - the steering resistance measured on the field at this speed
-//              (SYSTEM.md 4.4, vehicle::SteeringLoadFromSpeed), varied by ground roughness
+//              (docs/system.md 4.4, vehicle::SteeringLoadFromSpeed), varied by ground roughness
 //              (a seeded first-order Gauss-Markov factor, std load_variation_frac, correlation
 //              load_variation_correlation_s: project choices for a sandy-loam field).
 // The local ENU frame is tangent at (origin_lat_deg, origin_lon_deg, origin_height_m).
@@ -53,7 +53,7 @@ struct FieldConfig {
   PathSpec path;
   /// The path `path` stands for, set by LoadPath (the scenario loader calls it).
   LoadedPath loaded;
-  /// Local frame origin: the thesis's test field (Seoul, project choice: SYSTEM.md gives no
+  /// Local frame origin: the thesis's test field (Seoul, project choice: docs/system.md gives no
   /// coordinates).
   double origin_lat_deg = 37.54;
   double origin_lon_deg = 127.08;
@@ -67,7 +67,7 @@ struct FieldConfig {
   double load_variation_correlation_s = 0.5;
   unsigned load_seed = 5;  // seeds differ by default: independent noise sources
 
-  double speed_mps() const { return speed_kmh / 3.6; }
+  double speed_m_s() const { return speed_kmh / 3.6; }
   vehicle::LocalFrame Frame() const { return {origin_lat_deg, origin_lon_deg, origin_height_m}; }
   /// Parameters only: no file is read (LoadPath does that).
   void Validate() const;

@@ -222,7 +222,7 @@ void HilRig::ServiceField(TimeNs now) {
   const auto& field = config_.field;
   const double dt = last_field_ < 0 ? 0.0 : ToSeconds(now - last_field_);
   last_field_ = now;
-  const double v = field.speed_mps();
+  const double v = field.speed_m_s();
   if (dt > 0.0) {
     const double before_x = tractor_->state().x_m, before_y = tractor_->state().y_m;
     tractor_->Step({v, DegToRad(plant_.outputs().angle_deg)}, dt);
@@ -249,7 +249,7 @@ void HilRig::ServiceField(TimeNs now) {
   truth.antenna = {ant.x_m, ant.y_m, ant.z_m};
   truth.yaw_rad = st.yaw_rad;
   truth.yaw_rate_rad_s = st.yaw_rate_rad_s;
-  truth.speed_mps = std::fabs(v);
+  truth.speed_m_s = std::fabs(v);
   truth.rtk_available = !outage;
   gnss_->Tick(now, truth);
   if (tracker_) tracker_->Tick(now);

@@ -35,7 +35,7 @@ enum class SteeringSystem { kEhpv, kEps };
 /// kNone: the steering cylinder alone. kHil: the HIL load cylinder in series (its seals always,
 /// its orifice load when an orifice or a peak load is given). kCoulomb: the tractor's steering
 /// resistance, a dry force measured at the cylinder. kField: the tractor's steering resistance
-/// at its travel speed (SYSTEM.md 4.4), varied by ground roughness (sim/field.h).
+/// at its travel speed (docs/system.md 4.4), varied by ground roughness (sim/field.h).
 enum class LoadKind { kNone, kHil, kCoulomb, kField };
 
 struct LoadConfig {

@@ -1,4 +1,4 @@
-// Test-signal targets of the thesis (SYSTEM.md 10): a step or a sinusoid of the steered angle.
+// Test-signal targets of the thesis (docs/system.md 10): a step or a sinusoid of the steered angle.
 //   constant: theta(t) = offset
 //   step    : theta(t) = offset + amplitude * [t >= start]
 //   sine    : theta(t) = offset + amplitude * sin(2 pi f (t - start)) for t >= start

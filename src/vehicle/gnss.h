@@ -1,4 +1,4 @@
-// Navigation sensors of the test tractor (SYSTEM.md 2): SPAN-CPT RTK GNSS/INS rover.
+// Navigation sensors of the test tractor (docs/system.md 2): SPAN-CPT RTK GNSS/INS rover.
 //
 // GnssReceiver - RTK position of the antenna at 5 Hz.
 //   Input : true antenna position in the local ENU frame [m], whether RTK fix is available, time.
@@ -33,9 +33,9 @@ namespace ehsteer::vehicle {
 enum class FixType { kRtkFixed, kRtkFloat };
 
 struct GnssParams {
-  double period_s = 0.2;                ///< 5 Hz (SYSTEM.md 2)
+  double period_s = 0.2;                ///< 5 Hz (docs/system.md 2)
   double latency_s = 0.05;              ///< measurement to delivery (project choice)
-  double rtk_horizontal_std_m = 0.015;  ///< 1-2 cm (SYSTEM.md 2)
+  double rtk_horizontal_std_m = 0.015;  ///< 1-2 cm (docs/system.md 2)
   double rtk_vertical_std_m = 0.02;     ///< project choice: vertical about 1.5x horizontal
   double float_horizontal_std_m = 0.3;  ///< RTK float (project choice in the 0.2-0.5 m range)
   double float_vertical_std_m = 0.5;
@@ -89,8 +89,8 @@ class GnssReceiver {
 };
 
 struct InsParams {
-  double period_s = 0.01;                      ///< 100 Hz IMU (SYSTEM.md 2)
-  double gyro_bias_deg_h = 20.0;               ///< fibre-optic gyro bias (SYSTEM.md 2)
+  double period_s = 0.01;                      ///< 100 Hz IMU (docs/system.md 2)
+  double gyro_bias_deg_h = 20.0;               ///< fibre-optic gyro bias (docs/system.md 2)
   double angle_random_walk_deg_rt_h = 0.0667;  ///< SPAN-CPT datasheet value (project choice)
   double heading_noise_std_deg = 0.01;         ///< output white noise (project choice)
   /// The receiver's GNSS/INS filter keeps the gyro's drift bounded by comparing with the GNSS

@@ -1,4 +1,4 @@
-// Tractor kinematics: kinematic bicycle model in a local ENU world frame (SYSTEM.md 9).
+// Tractor kinematics: kinematic bicycle model in a local ENU world frame (docs/system.md 9).
 //
 // Frames  : world x = east, y = north (ENU); body ISO 8855 (x forward, y left, z up);
 //           yaw = heading of the body x axis, positive counter-clockwise from east [rad].
@@ -6,7 +6,7 @@
 //           delta [rad] (+ = left), clamped to +-max_steer_rad.
 // State   : rear-axle centre (x, y) [m], yaw psi [rad] wrapped to (-pi, pi], and the two
 //           disturbance processes below.
-// Equations (no sliding, SYSTEM.md 9; plus optional ground disturbances):
+// Equations (no sliding, docs/system.md 9; plus optional ground disturbances):
 //   r      = v tan(delta) / L + w_r                                   (yaw rate)
 //   x_dot  = v cos(psi) - u_lat sin(psi),  y_dot = v sin(psi) + u_lat cos(psi),  psi_dot = r
 //   u_lat, w_r: first-order Gauss-Markov processes (lateral slip velocity, yaw-rate roughness)
@@ -16,7 +16,7 @@
 //   h = r dt / 2,  psi_m = psi + h,
 //   dx = dt sinc(h) (v cos psi_m - u_lat sin psi_m),  dy = dt sinc(h) (v sin psi_m + u_lat cos
 //   psi_m)
-// Also: the steering-cylinder load measured on the field versus speed (SYSTEM.md 4.4).
+// Also: the steering-cylinder load measured on the field versus speed (docs/system.md 4.4).
 // Equations and parameter sources: docs/vehicle.md.
 #pragma once
 
@@ -89,11 +89,11 @@ class Tractor {
   std::normal_distribution<double> normal_{0.0, 1.0};
 };
 
-/// Field-measured steering-cylinder force versus travel speed (SYSTEM.md 4.4):
+/// Field-measured steering-cylinder force versus travel speed (docs/system.md 4.4):
 /// 9380 N standing still, 1548 N at 1 km/h, 1165 N at 3 km/h; piecewise linear in |speed|
 /// between those points and held at 1165 N above 3 km/h (see docs/vehicle.md for why).
 double SteeringLoadFromSpeed(double speed_m_s);
-/// The force with the front axle raised (no tyre contact) [N], SYSTEM.md 4.4.
+/// The force with the front axle raised (no tyre contact) [N], docs/system.md 4.4.
 inline constexpr double kFrontAxleRaisedLoadN = 656.0;
 inline constexpr double kStandstillLoadN = 9380.0;
 inline constexpr double kLoadAt1KmhN = 1548.0;

@@ -156,8 +156,8 @@ void VtNode::OnChannel1(const can::Frame& f, TimeNs ts) {
       const auto d = can::DecodeSpeed(f);
       if (!d) {
         ++view_.malformed_frames;
-      } else if (d.value.ground_speed_mps) {
-        view_.speed_mps = {*d.value.ground_speed_mps, ts};
+      } else if (d.value.ground_speed_m_s) {
+        view_.speed_m_s = {*d.value.ground_speed_m_s, ts};
       }
       return;
     }

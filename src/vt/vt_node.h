@@ -1,4 +1,4 @@
-// The operator's virtual terminal as a node on the steering network (SYSTEM.md 8; docs/vt.md).
+// The operator's virtual terminal as a node on the steering network (docs/system.md 8; docs/vt.md).
 // Pure logic over CAN frames, like the ECU nodes: no clock, no I/O, no allocation in Tick.
 //   rx ch1: Speed 128259, Vessel Heading 127250, GNSS Position Rapid Update 129025 (GNSS/INS),
 //           Target Angle 0x600 (path tracker), Guidance System Command 44288 from other sources
@@ -70,7 +70,7 @@ struct VtNodeConfig {
 /// Overall auto-steer state as the operator sees it.
 enum class EngageState { kEngaged, kStandby, kFault };
 const char* ToString(EngageState s);
-/// Guidance Machine Status fields in words (CAN-DATABASE.md 8).
+/// Guidance Machine Status fields in words (docs/can-database.md 8).
 const char* DescribeReadiness(can::TwoBitStatus s);
 const char* DescribeLimit(can::GuidanceLimitStatus s);
 const char* DescribeExitReason(can::GuidanceExitReason r);
@@ -104,7 +104,7 @@ struct VtView {
   std::uint64_t tx_failures = 0;
   bool display_connected = false;
   // GNSS/INS (ch1)
-  Reading speed_mps, heading_deg, latitude_deg, longitude_deg;
+  Reading speed_m_s, heading_deg, latitude_deg, longitude_deg;
   Reading east_m, north_m;  ///< antenna in the local frame (the path's, or the first fix's)
   // Path tracker (ch1)
   Reading target_deg;

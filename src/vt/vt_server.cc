@@ -134,7 +134,7 @@ json ViewJson(const VtView& v, const json& extra) {
               {"exit_code", static_cast<int>(st.exit_reason)},
               {"reset_requested", st.request_reset_command_status == can::TwoBitStatus::kYes}};
   json& val = j["values"];
-  val["speed_kmh"] = ReadingJson(v.speed_mps, now, stale, 3.6);
+  val["speed_kmh"] = ReadingJson(v.speed_m_s, now, stale, 3.6);
   val["heading_deg"] = ReadingJson(v.heading_deg, now, stale);
   val["latitude_deg"] = ReadingJson(v.latitude_deg, now, stale);
   val["longitude_deg"] = ReadingJson(v.longitude_deg, now, stale);

@@ -92,7 +92,7 @@ if command -v tshark > /dev/null 2>&1; then
   rc=$?
   check "tshark reads the pcap" "[ $rc -eq 0 ] && [ \$(wc -l < $out/tshark.txt) -eq $frames ]"
   # Frame n of the pcap is line n of the candump log: both sinks saw the same frames in order.
-  # Expected (PGN: priority, source, destination) from CAN-DATABASE.md and ecu/network.h. tshark
+  # Expected (PGN: priority, source, destination) from docs/can-database.md and ecu/network.h. tshark
   # prints addresses in decimal and leaves the destination of a PDU2 (broadcast) PGN empty.
   check "every 29-bit frame: 65072 0x19 -> global, 65040 0x80 -> global (44032 0x19 -> global), priority 3, id as logged" \
     "python3 - $log $out/tshark.txt <<'EOF'

@@ -140,7 +140,7 @@ TEST(DecodeFrame, GnssPosition) {
 TEST(DecodeFrame, SpeedOverGround) {
   Speed msg;
   msg.sid = 7;
-  msg.ground_speed_mps = 2.5;
+  msg.ground_speed_m_s = 2.5;
   const FrameDescription d = DecodeFrame(Encode(msg, 0x1D));
   EXPECT_EQ(d.name, "Speed");
   EXPECT_NEAR(*FieldNamed(d, "ground").number, 2.5, kValueTolerance);

@@ -1,4 +1,4 @@
-// Byte-exact codec tests. Every expected frame is written out from CAN-DATABASE.md by hand:
+// Byte-exact codec tests. Every expected frame is written out from docs/can-database.md by hand:
 // little-endian fields, reserved bits 1, unused bytes 0xFF.
 #include "can/messages.h"
 
@@ -69,7 +69,7 @@ TEST(GnssPosition, RoundTripsWithinResolution) {
 TEST(Speed, EncodesGroundSpeedWithWaterSpeedNotAvailable) {
   Speed m;
   m.sid = 7;
-  m.ground_speed_mps = 3.45;  // 345 = 0x0159
+  m.ground_speed_m_s = 3.45;  // 345 = 0x0159
   EXPECT_FRAME_EQ(Encode(m, kGnssSa),
                   MakeFrame(0x09F5031D, true, {0x07, 0xFF, 0xFF, 0x59, 0x01, 0xFF, 0xFF, 0xFF}));
 }
@@ -86,8 +86,8 @@ TEST(Speed, ReservedBitsOfDirectionByteAreOnes) {
 
 TEST(Speed, ClampsNegativeToZeroAndHugeBelowSpecialCodes) {
   Speed m;
-  m.water_speed_mps = -1.0;
-  m.ground_speed_mps = 1000.0;
+  m.water_speed_m_s = -1.0;
+  m.ground_speed_m_s = 1000.0;
   const Frame f = Encode(m, kGnssSa);
   EXPECT_EQ(f.data[1], 0x00);
   EXPECT_EQ(f.data[2], 0x00);
@@ -97,22 +97,22 @@ TEST(Speed, ClampsNegativeToZeroAndHugeBelowSpecialCodes) {
 
 TEST(Speed, RoundsToNearestHundredth) {
   Speed m;
-  m.ground_speed_mps = 0.0149;
+  m.ground_speed_m_s = 0.0149;
   EXPECT_EQ(Encode(m, kGnssSa).data[3], 1);
-  m.ground_speed_mps = 0.0151;
+  m.ground_speed_m_s = 0.0151;
   EXPECT_EQ(Encode(m, kGnssSa).data[3], 2);
 }
 
 TEST(Speed, RoundTrips) {
   Speed m;
   m.sid = 200;
-  m.ground_speed_mps = 12.34;
+  m.ground_speed_m_s = 12.34;
   m.speed_direction = 1;
   const auto d = DecodeSpeed(Encode(m, kGnssSa));
   ASSERT_TRUE(d.ok) << d.reason;
   EXPECT_EQ(d.value.sid, 200);
-  EXPECT_FALSE(d.value.water_speed_mps.has_value());
-  EXPECT_NEAR(*d.value.ground_speed_mps, 12.34, 1e-9);
+  EXPECT_FALSE(d.value.water_speed_m_s.has_value());
+  EXPECT_NEAR(*d.value.ground_speed_m_s, 12.34, 1e-9);
   EXPECT_EQ(d.value.speed_direction, 1);
   EXPECT_EQ(d.value.water_reference_type, 0xFF);
 }
@@ -435,7 +435,7 @@ TEST(AuxValveCommand, SetPointHelperIsSignedAndClamped) {
 }
 
 TEST(AuxValveCommand, DecodesDatabaseExampleFrame) {
-  // CAN-DATABASE.md: "(1700000000.000000) can0 0CFE3080#7DFF31FFFFFFFFFF".
+  // docs/can-database.md: "(1700000000.000000) can0 0CFE3080#7DFF31FFFFFFFFFF".
   const auto d = DecodeAuxValveCommand(
       MakeFrame(0x0CFE3080, true, {0x7D, 0xFF, 0x31, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF}));
   ASSERT_TRUE(d.ok) << d.reason;

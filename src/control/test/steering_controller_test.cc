@@ -34,7 +34,7 @@ TEST(SteeringControllerTest, DeadBandTransformLeavesTheDeadZoneAtOnce) {
   SteeringController c(p);
   const auto out = c.Step(Engaged(0.5, 0.0), kDt);
   const double x = 5.0 * p.kp_per_s * 0.5;
-  const double b = 0.0408 / 5.0;  // SYSTEM.md rounds this to 0.0082
+  const double b = 0.0408 / 5.0;  // docs/system.md rounds this to 0.0082
   EXPECT_NEAR(out.setpoint, 32.569 * std::exp(b * x), 1e-6);
   SteeringController d(p);
   EXPECT_NEAR(d.Step(Engaged(-0.5, 0.0), kDt).setpoint, -32.569 * std::exp(b * x), 1e-6);

@@ -147,16 +147,16 @@ std::function<GnssTruth(TimeNs)> StandingAt(vehicle::Enu antenna, double yaw_rad
 constexpr double kStartEastM = -10.0;
 constexpr double kStartNorthM = 3.0;
 
-vehicle::Enu EastboundAntenna(double speed_mps, TimeNs t) {
-  return {kStartEastM + speed_mps * ToSeconds(t), kStartNorthM, kAntennaUpM};
+vehicle::Enu EastboundAntenna(double speed_m_s, TimeNs t) {
+  return {kStartEastM + speed_m_s * ToSeconds(t), kStartNorthM, kAntennaUpM};
 }
 
-std::function<GnssTruth(TimeNs)> DrivingEast(double speed_mps) {
+std::function<GnssTruth(TimeNs)> DrivingEast(double speed_m_s) {
   return [=](TimeNs now) {
     GnssTruth t;
-    t.antenna = EastboundAntenna(speed_mps, now);
+    t.antenna = EastboundAntenna(speed_m_s, now);
     t.yaw_rad = 0.0;
-    t.speed_mps = speed_mps;
+    t.speed_m_s = speed_m_s;
     return t;
   };
 }
@@ -485,7 +485,7 @@ TEST(GnssNodeTest, DeadReckoningFollowsATurnWithTheInsHeading) {
     g.antenna = antenna(t);
     g.yaw_rad = WrapAngleForTest(kSpeedMps * ToSeconds(t) / kRadiusM);
     g.yaw_rate_rad_s = kSpeedMps / kRadiusM;
-    g.speed_mps = kSpeedMps;
+    g.speed_m_s = kSpeedMps;
     return g;
   };
   GnssRig rig{GnssNodeConfig{}};
@@ -563,9 +563,9 @@ TEST(GnssNodeTest, SpeedFrameCarriesTheGroundSpeed) {
   for (const auto& h : frames) {
     const auto d = can::DecodeSpeed(h.frame);
     ASSERT_TRUE(d.ok) << d.reason;
-    ASSERT_TRUE(d.value.ground_speed_mps.has_value());
-    EXPECT_NEAR(*d.value.ground_speed_mps, kSpeedMps, kSpeedToleranceMps);
-    EXPECT_FALSE(d.value.water_speed_mps.has_value()) << "no water speed on a tractor";
+    ASSERT_TRUE(d.value.ground_speed_m_s.has_value());
+    EXPECT_NEAR(*d.value.ground_speed_m_s, kSpeedMps, kSpeedToleranceMps);
+    EXPECT_FALSE(d.value.water_speed_m_s.has_value()) << "no water speed on a tractor";
   }
 }
 
@@ -576,9 +576,9 @@ TEST(GnssNodeTest, AStandingTractorReportsZeroSpeed) {
   ASSERT_FALSE(frames.empty());
   for (const auto& h : frames) {
     const auto d = can::DecodeSpeed(h.frame);
-    ASSERT_TRUE(d.ok && d.value.ground_speed_mps);
-    EXPECT_GE(*d.value.ground_speed_mps, 0.0);
-    EXPECT_LE(*d.value.ground_speed_mps, kSpeedToleranceMps);
+    ASSERT_TRUE(d.ok && d.value.ground_speed_m_s);
+    EXPECT_GE(*d.value.ground_speed_m_s, 0.0);
+    EXPECT_LE(*d.value.ground_speed_m_s, kSpeedToleranceMps);
   }
 }
 
@@ -610,8 +610,8 @@ TEST(GnssNodeTest, RejectsALatencyTheDeadReckoningHistoryCannotCover) {
 
 TEST(GnssNodeTest, RejectsANegativeSpeedNoise) {
   GnssNodeConfig c;
-  c.speed_noise_std_mps = -0.1;
-  ExpectConfigErrorNaming(c, "gnss.speed_noise_std_mps");
+  c.speed_noise_std_m_s = -0.1;
+  ExpectConfigErrorNaming(c, "gnss.speed_noise_std_m_s");
 }
 
 }  // namespace

@@ -40,7 +40,7 @@ struct Pose {
   double x_m = 0.0;
   double y_m = 0.0;
   double yaw_rad = 0.0;
-  double speed_mps = 2.0;
+  double speed_m_s = 2.0;
 };
 
 struct HeardTargetAngle {
@@ -107,7 +107,7 @@ class TrackerRig {
     if (what.speed) {
       can::Speed s;
       s.sid = sid_;
-      s.ground_speed_mps = pose.speed_mps;
+      s.ground_speed_m_s = pose.speed_m_s;
       gnss_.Send(can::Encode(s, kGnssAddress), now);
     }
     if (what.position) {
@@ -557,7 +557,7 @@ TEST(PathTrackerNodeTest, CountsMalformedFramesUsesNoneAndDisengagesWithTheReaso
   can::Frame short_heading = can::Encode(heading, kGnssAddress);
   short_heading.dlc = 4;
   can::Speed speed;
-  speed.ground_speed_mps = 1.0;
+  speed.ground_speed_m_s = 1.0;
   can::Frame short_speed = can::Encode(speed, kGnssAddress);
   short_speed.dlc = 2;
   rig.gnss().Send(short_heading, rig.now());

@@ -1,4 +1,4 @@
-// The calibration the twin must show (SYSTEM.md 5), on the very scenario files `ehsteer
+// The calibration the twin must show (docs/system.md 5), on the very scenario files `ehsteer
 // reproduce` runs, through the same pipeline (RunScenario: tau_DT identified, HIL orifice set).
 //
 // Two kinds of test, named by their suite (docs/plant.md, "What was fitted and what is predicted"):
@@ -63,7 +63,7 @@ TEST(CalibrationFitGuard, HilSineStallsStayAtTheFiguresTheComplianceWasFittedTo)
   EXPECT_LT(stall_sf, stall_db);
 }
 
-// Input, checked exactly: the HIL load is set as the thesis set it (SYSTEM.md 4.4): the orifice
+// Input, checked exactly: the HIL load is set as the thesis set it (docs/system.md 4.4): the orifice
 // law turns the sine's own peak piston speed into the scenario's load. The force the cylinder then
 // feels (spikes when it catches up after a stall) is a prediction, not checked here.
 TEST(CalibrationFitGuard, HilOrificeIsSizedFromTheSinesPeakPistonSpeed) {
@@ -96,7 +96,7 @@ TEST(CalibrationFitGuard, TheValveAt19LpmStaysOnTheThesisFitItsMeteringWasDerive
   EXPECT_GT(v19.fit.r2, 0.9903);
 }
 
-// Predicted: nothing was fitted at 14.5 L/min. SYSTEM.md 4.2: "the 14.5 and 19.3 curves are
+// Predicted: nothing was fitted at 14.5 L/min. docs/system.md 4.2: "the 14.5 and 19.3 curves are
 // close". Bound: 5 % + 0.2 deg/s of the 19.3 L/min rate at every set-point.
 TEST(CalibrationPrediction, TheValveAt14LpmRunsCloseToThe19LpmCurve) {
   const sim::SimConfig base;
@@ -110,7 +110,7 @@ TEST(CalibrationPrediction, TheValveAt14LpmRunsCloseToThe19LpmCurve) {
   }
 }
 
-// Predicted: SYSTEM.md 4.2 "the 9.5 curve is far lower". Bound: the top rate under 85 % of the
+// Predicted: docs/system.md 4.2 "the 9.5 curve is far lower". Bound: the top rate under 85 % of the
 // 19.3 L/min one (9.5 L/min through the annulus is 9.5 / 19.3 of the flow the top rate needs).
 TEST(CalibrationPrediction, TheValveAt9LpmIsFarBelowThe19LpmCurve) {
   const sim::SimConfig base;
@@ -121,7 +121,7 @@ TEST(CalibrationPrediction, TheValveAt9LpmIsFarBelowThe19LpmCurve) {
 }
 
 // Predicted: the lag of the proportional controller alone on the HIL sine. Nothing was fitted to
-// it (controller.kp_per_s was set against the step and the stalls). SYSTEM.md 5: "lags the target
+// it (controller.kp_per_s was set against the step and the stalls). docs/system.md 5: "lags the target
 // by about 0.5 s". Bound 0.1 s, the stalls' reading accuracy above.
 TEST(CalibrationPrediction, WithThePAloneTheHilSineLagsTheTargetByAboutHalfASecond) {
   const auto m = MetricsOf("hil-sine-p");

@@ -47,13 +47,13 @@ TEST(LedgerTest, EachKindOfSourceCitesWhatItsKindNeeds) {
   for (const auto& src : KeySources()) {
     switch (src.kind) {
       case SourceKind::kThesis:
-        EXPECT_TRUE(Has(src.text, "SYSTEM.md ")) << src.key << ": a thesis value names its SYSTEM.md section";
+        EXPECT_TRUE(Has(src.text, "docs/system.md ")) << src.key << ": a thesis value names its docs/system.md section";
         break;
       case SourceKind::kDatasheet:
-        EXPECT_TRUE(Has(src.text, "DATASHEETS.md") && Has(src.text, "p. ")) << src.key << ": document and page";
+        EXPECT_TRUE(Has(src.text, "docs/datasheets.md") && Has(src.text, "p. ")) << src.key << ": document and page";
         break;
       case SourceKind::kFitted:
-        EXPECT_TRUE(Has(src.text, "SYSTEM.md") || Has(src.text, "identif") || Has(src.text, "searched"))
+        EXPECT_TRUE(Has(src.text, "docs/system.md") || Has(src.text, "identif") || Has(src.text, "searched"))
             << src.key << ": a fitted value names what it was fitted to";
         break;
       case SourceKind::kChoice:

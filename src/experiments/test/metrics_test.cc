@@ -14,7 +14,7 @@
 namespace ehsteer::experiments {
 namespace {
 
-constexpr double kLogRateHz = 50.0;  // the rigs log at 50 Hz (SYSTEM.md section 10)
+constexpr double kLogRateHz = 50.0;  // the rigs log at 50 Hz (docs/system.md section 10)
 constexpr double kDtS = 1.0 / kLogRateHz;
 // Analytic signals sampled at 50 Hz, with kinks placed on samples: the metrics' interpolation
 // then only sees the curvature between samples.
@@ -25,7 +25,7 @@ constexpr double kStallToleranceS = 2e-3;
 // Noise moves the detected extremum and the crossing by a fraction of a sample.
 constexpr double kNoisyStallToleranceS = 1e-2;
 
-// Sine test target: +-5 deg at 0.25 Hz (SYSTEM.md section 10).
+// Sine test target: +-5 deg at 0.25 Hz (docs/system.md section 10).
 constexpr double kAmplitudeDeg = 5.0;
 constexpr double kFrequencyHz = 0.25;
 constexpr double kOmegaRadS = 2.0 * std::numbers::pi * kFrequencyHz;

@@ -12,11 +12,11 @@ struct BicycleState {
   double yaw_rad = 0.0;
 };
 
-inline BicycleState BicycleStep(const BicycleState& s, double v_mps, double steer_rad,
+inline BicycleState BicycleStep(const BicycleState& s, double v_m_s, double steer_rad,
                                 double wheelbase_m, double dt_s) {
-  const double yaw_rate = v_mps * std::tan(steer_rad) / wheelbase_m;
+  const double yaw_rate = v_m_s * std::tan(steer_rad) / wheelbase_m;
   const auto deriv = [&](const BicycleState& q) {
-    return BicycleState{v_mps * std::cos(q.yaw_rad), v_mps * std::sin(q.yaw_rad), yaw_rate};
+    return BicycleState{v_m_s * std::cos(q.yaw_rad), v_m_s * std::sin(q.yaw_rad), yaw_rate};
   };
   const auto add = [](const BicycleState& a, const BicycleState& d, double h) {
     return BicycleState{a.x_m + h * d.x_m, a.y_m + h * d.y_m, a.yaw_rad + h * d.yaw_rad};

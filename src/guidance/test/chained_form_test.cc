@@ -36,7 +36,7 @@ struct Sample {
 };
 
 /// Closed loop: bicycle + projection + chained-form law, until the path abscissa reaches s_end.
-std::vector<Sample> RunClosedLoop(const Path& path, const ChainedFormParams& params, double v_mps,
+std::vector<Sample> RunClosedLoop(const Path& path, const ChainedFormParams& params, double v_m_s,
                                   BicycleState state, double s_end_m) {
   const ChainedFormTracker tracker(params);
   std::vector<Sample> log;
@@ -49,7 +49,7 @@ std::vector<Sample> RunClosedLoop(const Path& path, const ChainedFormParams& par
                                              proj.point.curvature_per_m,
                                              proj.point.dcurvature_ds});
     log.push_back({proj.point.s_m, proj.lateral_m, out.steer_rad});
-    state = BicycleStep(state, v_mps, out.steer_rad, params.wheelbase_m, kDt);
+    state = BicycleStep(state, v_m_s, out.steer_rad, params.wheelbase_m, kDt);
   }
   return log;
 }

@@ -119,7 +119,7 @@ TEST(DelayCompensatedTest, WithoutHorizonAndScheduleItIsTheChainedForm) {
 /// Closed loop with a pure transport delay between command and wheels (the wheels turn to the
 /// command sent `delay_s` earlier); law every 0.1 s, bicycle at 10 ms. Returns the largest
 /// excursion past the line (to the right) after a start `offset_m` to the left.
-double OvershootWithDelay(bool compensate, double v_mps, double delay_s, double offset_m, double* final_m) {
+double OvershootWithDelay(bool compensate, double v_m_s, double delay_s, double offset_m, double* final_m) {
   const Path path = Line(400.0);
   DelayCompensatedParams p;
   p.chained.kp_per_m2 = 0.36;
@@ -130,17 +130,17 @@ double OvershootWithDelay(bool compensate, double v_mps, double delay_s, double 
   std::deque<std::pair<double, double>> sent;  // (time, steer)
   double wheels = 0.0, cmd = 0.0, over = 0.0;
   const double dt = 0.01;
-  for (int i = 0; i * dt * v_mps < 300.0; ++i) {
+  for (int i = 0; i * dt * v_m_s < 300.0; ++i) {
     const double t = i * dt;
     if (i % 10 == 0) {
-      cmd = law.Step(path, {st.x_m, st.y_m, st.yaw_rad}, v_mps, t, st.x_m).out.steer_rad;
+      cmd = law.Step(path, {st.x_m, st.y_m, st.yaw_rad}, v_m_s, t, st.x_m).out.steer_rad;
       sent.emplace_back(t, cmd);
     }
     while (!sent.empty() && sent.front().first <= t - delay_s + 1e-9) {
       wheels = sent.front().second;
       sent.pop_front();
     }
-    st = BicycleStep(st, v_mps, wheels, kL, dt);
+    st = BicycleStep(st, v_m_s, wheels, kL, dt);
     over = std::max(over, -st.y_m);
   }
   *final_m = st.y_m;

@@ -71,7 +71,7 @@ TEST(GeometricTrackersTest, BadParamsAndInputsAreRejected) {
   pp.lookahead_m = 0.0;
   EXPECT_THROW(PurePursuitTracker{pp}, ConfigError);
   StanleyParams st;
-  st.softening_mps = 0.0;
+  st.softening_m_s = 0.0;
   EXPECT_THROW(StanleyTracker{st}, ConfigError);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(StanleyTracker(StanleyParams{}).Step({nan, 0.0, 1.0}).status,

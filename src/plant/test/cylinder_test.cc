@@ -29,7 +29,7 @@ TEST(CylinderTest, PressureRisesWithCompressibilityWhileStuck) {
   EXPECT_NEAR(c.state().p_a_pa, expected, 0.01 * expected);
 }
 
-// F_C = F_pr + f_p (p_A + p_B) (DATASHEETS.md 6): the same pressure difference that breaks the
+// F_C = F_pr + f_p (p_A + p_B) (docs/datasheets.md 6): the same pressure difference that breaks the
 // piston away with empty chambers leaves it stuck when both chambers are pressurised.
 TEST(CylinderTest, SealFrictionGrowsWithChamberPressure) {
   CylinderParams p;

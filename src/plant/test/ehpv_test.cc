@@ -68,7 +68,7 @@ TEST(EhpvTest, MeteredFlowIsLimitedByThePumpFlow) {
 }
 
 // Near the relief the margin is no longer available: an uncompensated section then meters
-// less under load (the load-dependent flow of SYSTEM.md 4), a compensated one the same.
+// less under load (the load-dependent flow of docs/system.md 4), a compensated one the same.
 TEST(EhpvTest, UncompensatedFlowFallsWhenTheLoadLeavesNoMarginBelowTheRelief) {
   Oil oil{OilParams{}};
   Ehpv v{EhpvParams{}};

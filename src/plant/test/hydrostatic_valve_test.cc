@@ -1,4 +1,4 @@
-// The hydrostatic valve and EPS column, alone and inside the plant (SYSTEM.md 4.3).
+// The hydrostatic valve and EPS column, alone and inside the plant (docs/system.md 4.3).
 #include "plant/hydrostatic_valve.h"
 
 #include <algorithm>

@@ -99,7 +99,7 @@ TEST(FieldSimulationTest, AnInitialOffsetIsRemovedWithinTheDistanceTheGainsSet) 
   }
 }
 
-// Prediction, not a read-back: the speed table (SYSTEM.md 4.4) is the input; what is checked is
+// Prediction, not a read-back: the speed table (docs/system.md 4.4) is the input; what is checked is
 // the force the cylinder must develop through its chambers to slide against it, (p_a - p_b) A,
 // while it slides steadily on the tractor sine. The table's figures are cylinder forces measured
 // on the tractor, seals included, so the hydraulic force must match them (plus the viscous b v).
@@ -156,7 +156,7 @@ TEST(FieldSimulationTest, GroundRoughnessVariesTheFieldLoadAboutTheTable) {
 }
 
 TEST(FieldSimulationTest, AHeavierLoadSlowsTheColumnMotorMoreThanTheValve) {
-  // Tractor sine (SYSTEM.md 10): the EHPV's flow control barely notices the load; the EPS's
+  // Tractor sine (docs/system.md 10): the EHPV's flow control barely notices the load; the EPS's
   // column motor, turning against the orbitrol, lags.
   auto sine = [](SteeringSystem sys) {
     auto c = Field(sys, PathKind::kNone, 2.0);
@@ -180,7 +180,7 @@ TEST(FieldSimulationTest, AHeavierLoadSlowsTheColumnMotorMoreThanTheValve) {
   EXPECT_GT(eps, 2.0 * ehpv);
 }
 
-// A prediction of the thesis's conclusion (SYSTEM.md 4.3): the EPS is "suitable for a relatively
+// A prediction of the thesis's conclusion (docs/system.md 4.3): the EPS is "suitable for a relatively
 // lower speed" - at 2 km/h on Test 1 both systems hold the curves within 10 cm. (Until the EPS was
 // torque-limited this test asserted the valve was closer on the Test 1 curves; with the
 // torque-limited EPS the two are within a few per cent there. The 5.5 km/h comparison is the

@@ -18,7 +18,7 @@ namespace ehsteer::vt {
 namespace {
 
 constexpr TimeNs kClaimDoneNs = 250 * kNsPerMs;
-constexpr std::uint32_t kThesisSwitchId = 0x0CAD1938;  // SYSTEM.md 8
+constexpr std::uint32_t kThesisSwitchId = 0x0CAD1938;  // docs/system.md 8
 constexpr double kLat0Deg = 37.54, kLon0Deg = 127.08;
 // Wire resolutions: 0.01 m/s speed, 1e-4 rad heading, 0.01 deg angles, 1e-7 deg lat/lon.
 constexpr double kSpeedTolKmh = 0.036 / 2 + 1e-9;
@@ -216,7 +216,7 @@ TEST_F(VtNodeTest, FramesInBecomeTheViewWithTheirUnits) {
   RunTo(kClaimDoneNs, [&](TimeNs t) {
     if (t % (100 * kNsPerMs) != 0) return;
     can::Speed sp;
-    sp.ground_speed_mps = 2.0 / 3.6;
+    sp.ground_speed_m_s = 2.0 / 3.6;
     Send1(can::Encode(sp, ecu::kGnssAddress));
     can::VesselHeading h;
     h.yaw_rad = can::YawFromHeading(DegToRad(100.0));
@@ -227,7 +227,7 @@ TEST_F(VtNodeTest, FramesInBecomeTheViewWithTheirUnits) {
     Send2(can::Encode(can::AuxValveCommandFromSetPoint(-120), ecu::kSteeringEcuAddress));
   });
   const VtView& v = node_->view();
-  EXPECT_NEAR(v.speed_mps.value * 3.6, 2.0, kSpeedTolKmh);
+  EXPECT_NEAR(v.speed_m_s.value * 3.6, 2.0, kSpeedTolKmh);
   EXPECT_NEAR(v.heading_deg.value, 100.0, kHeadingTolDeg);
   EXPECT_NEAR(v.latitude_deg.value, g.lat_deg, kLatLonTolDeg);
   EXPECT_NEAR(v.longitude_deg.value, g.lon_deg, kLatLonTolDeg);
@@ -263,14 +263,14 @@ TEST_F(VtNodeTest, MalformedFramesAreCountedAndChangeNothing) {
     bad.data[0] = 0x07;  // a mode byte that is neither on nor off
     Send1(bad);
     can::Speed sp;
-    sp.ground_speed_mps = 1.0;
+    sp.ground_speed_m_s = 1.0;
     can::Frame short_speed = can::Encode(sp, ecu::kGnssAddress);
     short_speed.dlc = 2;
     Send1(short_speed);
   });
   EXPECT_EQ(node_->view().malformed_frames, 2u);
   EXPECT_FALSE(node_->view().target_deg.Heard());
-  EXPECT_FALSE(node_->view().speed_mps.Heard());
+  EXPECT_FALSE(node_->view().speed_m_s.Heard());
 }
 
 TEST_F(VtNodeTest, EngagedOnlyWithTheSwitchOnTheTrackerRequestingAndTheEcuReady) {
