@@ -107,6 +107,49 @@ std::string Cell(const nlohmann::json& v) {
   return v.dump();
 }
 
+// The load sensitivity (issue 8): the HIL sine with the full controller at every load the
+// scenarios give it, as a bar chart of the RMS error with the measured p95 load beside it. The
+// mechanism is named in docs/plant.md ("What heavier load costs"): compressibility at the reversals.
+ReportEntry LoadSensitivity(const std::vector<Scenario>& scenarios, const std::vector<const RunOutput*>& outputs,
+                            const std::string& out_dir, std::ostream& table) {
+  namespace fs = std::filesystem;
+  ReportEntry e;
+  e.name = "load sensitivity: HIL sine, full controller, by HIL load";
+  std::vector<std::pair<double, std::size_t>> rows;  // (nominal peak load, index)
+  for (std::size_t i = 0; i < scenarios.size(); ++i) {
+    const auto& c = scenarios[i].sim;
+    const auto& k = c.ecu.controller;
+    if (outputs[i] == nullptr || c.field.enabled || c.target.kind != sim::TargetKind::kSine) continue;
+    if (!(k.dead_time && k.dead_band && k.static_friction)) continue;
+    if (c.load.kind != sim::LoadKind::kNone && c.load.kind != sim::LoadKind::kHil) continue;
+    rows.emplace_back(c.load.kind == sim::LoadKind::kHil ? c.load.peak_load_n : 0.0, i);
+  }
+  if (rows.size() < 2) return e;
+  std::stable_sort(rows.begin(), rows.end());
+  std::vector<std::string> labels;
+  std::vector<std::vector<double>> values;
+  for (const auto& [load, i] : rows) {
+    const auto& m = outputs[i]->doc["metrics"];
+    labels.push_back(load > 0.0 ? fmt::format("0-{:.0f} N", load) : std::string("no load"));
+    values.push_back({MetricOrNan(m["rms_angle_error_deg"])});
+    e.notes += fmt::format("{}: RMS {} deg, peak load {} N, p95 load {} N\n", scenarios[i].sim.name,
+                           Cell(m["rms_angle_error_deg"]), Cell(m["peak_load_n"]), Cell(m["p95_load_n"]));
+  }
+  e.notes += "Mechanism (docs/plant.md, \"What heavier load costs\"): the fed chamber is compressed up to the load pressure at "
+             "every reversal (dp/dt = beta / V (q - A v)) before the piston moves; the valve curve itself "
+             "barely moves, since load sensing keeps the margin across the spool.\n";
+  const std::string plot = (fs::path(out_dir) / "load-sensitivity.svg").string();
+  try {
+    RenderBarChart("HIL sine +-5 deg, 0.25 Hz, full controller: RMS angle error by HIL load", "RMS error (deg)",
+                   labels, {"RMS angle error"}, values, plot);
+    e.plots.push_back(fs::path(plot).filename().string());
+  } catch (const std::exception& ex) {
+    e.notes += std::string("plot not drawn: ") + ex.what() + "\n";
+  }
+  table << "Load sensitivity (HIL sine, full controller):\n" << e.notes;
+  return e;
+}
+
 // Valve identification at the thesis's three pump flows, as a CSV, a plot and report notes.
 std::string IdentifyValveForReport(const std::string& out_dir, const sim::SimConfig& base,
                                    std::string& plot_path) {
@@ -308,6 +351,12 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
   std::erase_if(pairs, [](const FieldPair& p) { return p.eps.is_null() || p.ehpv.is_null(); });
   // The thesis's headline comparison goes first in the report.
   if (!pairs.empty()) entries.insert(entries.begin(), CompareSystems(pairs, opt.out_dir, table));
+  {
+    std::vector<const RunOutput*> outputs;
+    for (const auto& run : runs) outputs.push_back(run.error.empty() ? &run.output : nullptr);
+    ReportEntry load = LoadSensitivity(scenarios, outputs, opt.out_dir, table);
+    if (!load.notes.empty()) entries.push_back(load);
+  }
   std::string valve_plot;
   if (opt.progress) std::cerr << "valve identification at 9.5, 14.5, 19.3 L/min ...\n";
   ReportEntry valve;

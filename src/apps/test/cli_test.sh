@@ -44,6 +44,8 @@ for f in scenarios/thesis/*.toml; do grep -q "^$(basename "$f" .toml) " "$out/re
 check "reproduce runs every thesis scenario ($rows rows)" "[ $rc -eq 0 ] && [ $rows -eq \$(ls scenarios/thesis/*.toml | wc -l) ]"
 check "reproduce compares EPS and EHPV on the field tests" "grep -q '^path-test1: steered-angle RMS EPS' $out/rep.txt"
 check "reproduce writes an HTML report with plots" "grep -q '<img' $out/rep/index.html"
+check "reproduce shows the load sensitivity: RMS by HIL load, with the mechanism" \
+  "grep -q '^hil-sine-load-2300: RMS' $out/rep.txt && grep -q 'load-sensitivity.svg' $out/rep/index.html"
 check "reproduce shows progress on stderr" "grep -q '\[1/' $out/rep.err"
 "$EHSTEER" golden --source-dir /nonexistent > /dev/null 2> "$out/golden.err"; rc=$?
 check "golden names a folder that is not the source tree (exit 2)" \
