@@ -34,16 +34,14 @@ TEST(HilSimulationTest, TheWheelFollowsTheSineThroughTheNetwork) {
   EXPECT_EQ(r.final_ecu_state, "active");
 }
 
-// Bound 0.5 deg RMS, a tenth of the 5 deg amplitude: the full controller must follow the sine
-// closely. A prediction (nothing was fitted to an RMS). The test was written with 0.5 (a00ab31)
-// and loosened to 0.8 when the compliance was calibrated (de4c66f, "to pass"). Back at 0.5 it
-// FAILS with today's model (0.512 deg; the hil-sine-p-dt-db-sf scenario gives 0.519 deg), so it is
-// disabled, not widened (issue 8, section 5): enable it when the physics of issue 8 section 1
-// lands, or state why 0.5 was the wrong bound.
-TEST(HilSimulationTest, DISABLED_TheFullControllerFollowsTheSineWithinHalfADegreeRms) {
-  const auto r = RunSimulation(Sine(8.0));
-  EXPECT_LT(RmsAfter(r.series, 3.0), 0.5);
-}
+// No absolute RMS bound for the full controller here. The 0.5 deg of an earlier test ("a tenth
+// of the amplitude", disabled in issue 8 until the section-1 physics landed) stood for no
+// measurement: with that physics this run gives 0.498 deg at the library's tau_DT = 0.15 s,
+// 0.513 deg at the first-motion tau (0.179 s) and 0.722 deg at the sine-lag tau the scenarios use
+// (0.356 s), so such a bound would pass or fail by the choice of tau, not by the physics. The
+// tight, stated check of this loop is the golden trajectory of hil-sine-p-dt-db-sf (every signal,
+// per-sample tolerances, src/experiments/test/golden_test.cc); what the load and flow change is
+// checked against the physics in src/experiments/test/calibration_test.cc.
 
 TEST(HilSimulationTest, TheSteerReadyInterfaceDrivesTheWheelFromCurvatureCommands) {
   auto c = Sine(8.0);
