@@ -18,8 +18,8 @@ constexpr double kDtS = 2.0e-4;  // the simulation's plant step (0.2 ms)
 constexpr TimeNs kDtNs = 200'000;
 
 // Runs the plant for `seconds` from `*now`, advancing it; returns the last outputs.
-const SteeringPlantOutputs& RunFor(SteeringPlant& plant, const SteeringPlantInputs& in, double seconds,
-                                TimeNs* now) {
+const SteeringPlantOutputs& RunFor(SteeringPlant& plant, const SteeringPlantInputs& in,
+                                   double seconds, TimeNs* now) {
   const long steps = std::lround(seconds / kDtS);
   for (long k = 0; k < steps; ++k) {
     plant.Step(in, *now, kDtS);
@@ -68,15 +68,15 @@ TEST(SteeringPlantTest, AtRestWithTheValveBlockedNothingMoves) {
   EXPECT_EQ(plant.outputs().ehpv_flow_lpm, 0.0);
 }
 
-// The spool must have left its overlap and the cylinder broken away: 1 s at half command moves
-// the wheel several degrees (about 7); 1 deg is well clear of any settling and sensor step.
+// The spool must have left its overlap and the cylinder broken away: 0.3 s at half command moves
+// the wheel several degrees; 1 deg is well clear of any pressure settling and of the sensor step.
 constexpr double kMinTravelDeg = 1.0;
 
 TEST(SteeringPlantTest, PositiveCommandSteersLeftNegativeSteersRight) {
   for (const double u : {0.5, -0.5}) {
     SteeringPlant plant{SteeringPlantParams{}};
     TimeNs now = 0;
-    const SteeringPlantOutputs& out = RunFor(plant, OpenEhpv(u), 1.0, &now);
+    const SteeringPlantOutputs& out = RunFor(plant, OpenEhpv(u), 0.3, &now);
     // + = extend = chamber A fed = steer left (+ angle): ehpv.h, cylinder.h, geometry.h.
     EXPECT_GT(u * out.angle_deg, kMinTravelDeg) << "command " << u << " angle " << out.angle_deg;
     EXPECT_GT(u * out.stroke_m, 0.0);
@@ -112,7 +112,8 @@ TEST(SteeringPlantTest, StopsAtTheEndStopsAndStaysThere) {
     const double stop_deg = StrokeToAngleDeg(p.geometry, half_stroke_m);
     const double max_over_m = p.pump.relief_pressure_pa * plant.cylinder().area() /
                               p.cylinder.end_stop_stiffness_n_m;
-    const double max_deg = StrokeToAngleDeg(p.geometry, half_stroke_m + kStopPenetrationMargin * max_over_m);
+    const double max_deg =
+        StrokeToAngleDeg(p.geometry, half_stroke_m + kStopPenetrationMargin * max_over_m);
     ASSERT_NEAR(stop_deg, 30.0, 0.01);
     TimeNs now = 0;
     RunFor(plant, OpenEhpv(u), 4.0, &now);  // full stroke takes about 1.5 s at full command
@@ -126,7 +127,7 @@ TEST(SteeringPlantTest, StopsAtTheEndStopsAndStaysThere) {
 }
 
 // The EPS path: in manual mode (system = "eps") the EHPV is forced to neutral and the motor turns
-// the column, which opens the hydrostatic valve. 0.5 N m (continuous rating ~0.52) for 2 s.
+// the column, which opens the hydrostatic valve. 0.5 N m (continuous rating ~0.52) for 0.5 s.
 constexpr double kEpsTorqueNm = 0.5;
 
 TEST(SteeringPlantTest, EpsTorqueTurnsTheWheelBothWays) {
@@ -138,11 +139,24 @@ TEST(SteeringPlantTest, EpsTorqueTurnsTheWheelBothWays) {
     in.automatic_mode = false;
     in.eps_torque_nm = t;
     TimeNs now = 0;
-    angles[i++] = RunFor(plant, in, 2.0, &now).angle_deg;
+    angles[i++] = RunFor(plant, in, 0.5, &now).angle_deg;
   }
   EXPECT_GT(std::abs(angles[0]), kMinTravelDeg);
   EXPECT_GT(std::abs(angles[1]), kMinTravelDeg);
   EXPECT_LT(angles[0] * angles[1], 0.0) << angles[0] << " " << angles[1];
+}
+
+// docs/plant.md: the hydrostatic valve is never bypassed; in automatic mode with the EHPV blocked
+// the PVP's surplus (all of Q_P) reaches it and the EPS motor still steers.
+TEST(SteeringPlantTest, EpsSteersInAutomaticModeWithTheEhpvBlocked) {
+  SteeringPlant plant{SteeringPlantParams{}};
+  SteeringPlantInputs in;  // automatic, EHPV blocked
+  in.eps_torque_nm = kEpsTorqueNm;
+  TimeNs now = 0;
+  const SteeringPlantOutputs& out = RunFor(plant, in, 0.5, &now);
+  EXPECT_EQ(out.ehpv_flow_lpm, 0.0);
+  EXPECT_GT(std::abs(out.angle_deg), kMinTravelDeg);
+  EXPECT_NE(out.hydrostatic_flow_lpm, 0.0);
 }
 
 TEST(SteeringPlantTest, ManualModeIgnoresTheEhpvCommand) {
@@ -157,7 +171,7 @@ TEST(SteeringPlantTest, ManualModeIgnoresTheEhpvCommand) {
 }
 
 // The HIL load cylinder's orifice force k v|v| opposes motion: a heavy coefficient must slow the
-// wheel by a clear margin (at least 10 %).
+// wheel by a clear margin: at least 10 % (it is about 17 % at command 0.8 with the defaults).
 constexpr double kHeavyLoadNs2m2 = 2.0e6;  // ~1 kN at 22 mm/s, a loaded rig test
 constexpr double kLoadSlowdownFactor = 0.9;
 
