@@ -116,7 +116,7 @@ TEST(SteeringPlantTest, StopsAtTheEndStopsAndStaysThere) {
         StrokeToAngleDeg(p.geometry, half_stroke_m + kStopPenetrationMargin * max_over_m);
     ASSERT_NEAR(stop_deg, 30.0, 0.01);
     TimeNs now = 0;
-    RunFor(plant, OpenEhpv(u), 4.0, &now);  // full stroke takes about 1.5 s at full command
+    RunFor(plant, OpenEhpv(u), 4.0, &now);  // 60 deg of travel at >= 45 deg/s: under 1.5 s
     const double at_stop = plant.outputs().angle_deg;
     EXPECT_GE(u * at_stop, stop_deg) << "command " << u;
     EXPECT_LE(u * at_stop, max_deg) << "command " << u;
