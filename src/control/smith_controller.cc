@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/units.h"
+#include "control/controller_common.h"
 
 namespace ehsteer::control {
 
@@ -17,8 +18,7 @@ SmithController::SmithController(const SteeringControllerParams& params)
 }
 
 void SmithController::Reset() {
-  primed_ = false;
-  rate_f_ = 0.0;
+  rate_.Reset();
   accel_f_ = 0.0;
   model_rate_ = 0.0;
   integral_ = 0.0;
@@ -45,29 +45,18 @@ double SmithController::SetpointFor(double rate_deg_s) const {
 SteeringControllerOutputs SmithController::Step(const SteeringControllerInputs& in, double dt_s) {
   SteeringControllerOutputs out;
   out.impulses = impulses_;
-  if (!std::isfinite(in.target_deg) || !std::isfinite(in.measured_deg) || !(dt_s > 0.0) || !std::isfinite(dt_s)) {
+  if (const ControllerStatus gate = StepGate(in, dt_s); gate != ControllerStatus::kOk) {
     Reset();
-    out.status = ControllerStatus::kNonFiniteInput;
-    return out;
-  }
-  if (!in.engaged) {
-    Reset();
-    out.status = ControllerStatus::kDisengaged;
+    out.status = gate;
     return out;
   }
   const auto& p = params_;
-  if (!primed_) {
-    primed_ = true;
-    last_target_ = in.target_deg;
-  }
+  rate_.Prime(in.target_deg);
   // Target rate and acceleration (the same filtered difference as the thesis controller).
-  const double raw_rate =
-      std::isfinite(in.target_rate_deg_s) ? in.target_rate_deg_s : (in.target_deg - last_target_) / dt_s;
-  last_target_ = in.target_deg;
-  const double last_rate = rate_f_;
-  rate_f_ += dt_s / (dt_s + p.target_rate_filter_s) * (raw_rate - rate_f_);
+  const double last_rate = rate_.rate_deg_s;
+  const double rate_f = rate_.Update(in.target_deg, in.target_rate_deg_s, dt_s, p.target_rate_filter_s);
   const double accel_tc = kAccelFilterRatio * p.target_rate_filter_s;
-  accel_f_ += dt_s / (dt_s + accel_tc) * ((rate_f_ - last_rate) / dt_s - accel_f_);
+  accel_f_ += dt_s / (dt_s + accel_tc) * ((rate_f - last_rate) / dt_s - accel_f_);
 
   // Predictor: the model's motion for the set-points of the last N steps is still in flight.
   model_rate_ += dt_s / (dt_s + p.smith_spool_lag_s) * (ModelRate(last_setpoint_) - model_rate_);
@@ -81,9 +70,9 @@ SteeringControllerOutputs SmithController::Step(const SteeringControllerInputs& 
 
   const double h = p.smith_dead_time_s + p.target_rate_filter_s;
   const double target_p =
-      in.target_deg + p.smith_feedforward * h * rate_f_ + p.smith_accel_feedforward * 0.5 * h * h * accel_f_;
+      in.target_deg + p.smith_feedforward * h * rate_f + p.smith_accel_feedforward * 0.5 * h * h * accel_f_;
   const double e = target_p - predicted;
-  const double demand = p.smith_feedforward * rate_f_ + p.smith_kp_per_s * e + integral_;
+  const double demand = p.smith_feedforward * rate_f + p.smith_kp_per_s * e + integral_;
   out.sp_proportional = SetpointFor(demand);
 
   // Static-friction impulse, armed by the hysteresis direction (no chatter on a noisy target).
@@ -111,7 +100,7 @@ SteeringControllerOutputs SmithController::Step(const SteeringControllerInputs& 
   }
   last_setpoint_ = out.setpoint;
   out.error_deg = e;
-  out.target_rate_deg_s = rate_f_;
+  out.target_rate_deg_s = rate_f;
   out.predicted_deg = predicted;
   out.impulses = impulses_;
   out.status = ControllerStatus::kOk;

@@ -56,9 +56,7 @@ class SmithController {
 
  private:
   SteeringControllerParams params_;
-  bool primed_ = false;
-  double last_target_ = 0.0;
-  double rate_f_ = 0.0;
+  TargetRateFilter rate_;  ///< r_f
   double accel_f_ = 0.0;
   double model_rate_ = 0.0;
   double integral_ = 0.0;

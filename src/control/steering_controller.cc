@@ -1,9 +1,11 @@
 #include "control/steering_controller.h"
 
 #include <cmath>
+#include <limits>
 
 #include "common/error.h"
 #include "common/units.h"
+#include "control/controller_common.h"
 
 namespace ehsteer::control {
 
@@ -36,8 +38,7 @@ SteeringController::SteeringController(const SteeringControllerParams& params)
 }
 
 void SteeringController::Reset() {
-  primed_ = false;
-  target_rate_ = 0.0;
+  rate_.Reset();
   direction_ = 0;
   sf_armed_ = false;
   sf_remaining_s_ = 0.0;
@@ -47,20 +48,13 @@ void SteeringController::Reset() {
 SteeringControllerOutputs SteeringController::Step(const SteeringControllerInputs& in, double dt_s) {
   SteeringControllerOutputs out;
   out.impulses = impulses_;
-  if (!std::isfinite(in.target_deg) || !std::isfinite(in.measured_deg) || !(dt_s > 0.0)) {
+  if (const ControllerStatus gate = StepGate(in, dt_s); gate != ControllerStatus::kOk) {
     Reset();
-    out.status = ControllerStatus::kNonFiniteInput;
-    return out;
-  }
-  if (!in.engaged) {
-    Reset();
-    out.status = ControllerStatus::kDisengaged;
+    out.status = gate;
     return out;
   }
   const auto& p = params_;
-  if (!primed_) {
-    primed_ = true;
-    last_target_ = in.target_deg;
+  if (rate_.Prime(in.target_deg)) {
     measured_f_ = in.measured_deg;
     target_f_ = in.target_deg;
   }
@@ -79,12 +73,8 @@ SteeringControllerOutputs SteeringController::Step(const SteeringControllerInput
   // Target rate: backward difference through a first-order filter (the target arrives
   // quantised to 0.01 deg, so a raw difference is noisy). A prefiltered target is
   // differentiated after the prefilter: the caller's rate is that of the raw target.
-  const double raw_rate = std::isfinite(in.target_rate_deg_s) && !prefilter
-                              ? in.target_rate_deg_s
-                              : (target_f_ - last_target_) / dt_s;
-  last_target_ = target_f_;
-  const double alpha_r = dt_s / (dt_s + p.target_rate_filter_s);
-  target_rate_ += alpha_r * (raw_rate - target_rate_);
+  const double given_rate = prefilter ? std::numeric_limits<double>::quiet_NaN() : in.target_rate_deg_s;
+  const double target_rate = rate_.Update(target_f_, given_rate, dt_s, p.target_rate_filter_s);
 
   const double e = target_f_ - measured_f_;
   const double x = k_sp_ * p.kp_per_s * e;
@@ -94,15 +84,15 @@ SteeringControllerOutputs SteeringController::Step(const SteeringControllerInput
   } else {
     out.sp_proportional = x;
   }
-  if (p.dead_time) out.sp_dead_time = k_sp_ * p.kp_per_s * p.tau_dt_s * target_rate_;
+  if (p.dead_time) out.sp_dead_time = k_sp_ * p.kp_per_s * p.tau_dt_s * target_rate;
 
   if (p.static_friction) {
     int dir = 0;
     if (p.direction == DirectionDetection::kHysteresis) {
       dir = detector_.Update(target_f_, dt_s);
     } else {
-      if (target_rate_ > p.direction_deadband_deg_s) dir = 1;
-      if (target_rate_ < -p.direction_deadband_deg_s) dir = -1;
+      if (target_rate > p.direction_deadband_deg_s) dir = 1;
+      if (target_rate < -p.direction_deadband_deg_s) dir = -1;
     }
     if (dir != 0 && dir != direction_) {
       direction_ = dir;
@@ -120,7 +110,7 @@ SteeringControllerOutputs SteeringController::Step(const SteeringControllerInput
     }
   }
   out.error_deg = e;
-  out.target_rate_deg_s = target_rate_;
+  out.target_rate_deg_s = target_rate;
   out.impulses = impulses_;
   out.setpoint = Clamp(out.sp_dead_time + out.sp_proportional + out.sp_static_friction,
                        -p.max_setpoint, p.max_setpoint);

@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "control/controller_common.h"
 #include "control/direction_detector.h"
 
 namespace ehsteer::control {
@@ -71,17 +72,7 @@ struct SteeringControllerParams {
   void Validate() const;
 };
 
-struct SteeringControllerInputs {
-  double target_deg = 0.0;
-  double measured_deg = 0.0;
-  bool engaged = false;
-  /// The target's rate when the caller knows it better than a difference over this step can
-  /// (e.g. from the target frames' own timestamps, immune to the control loop's jitter) [deg/s];
-  /// NaN: difference the target over dt.
-  double target_rate_deg_s = std::numeric_limits<double>::quiet_NaN();
-};
-
-enum class ControllerStatus { kOk, kDisengaged, kNonFiniteInput };
+// SteeringControllerInputs and ControllerStatus: control/controller_common.h
 
 struct SteeringControllerOutputs {
   double setpoint = 0.0;
@@ -105,9 +96,7 @@ class SteeringController {
  private:
   SteeringControllerParams params_;
   double k_sp_;
-  bool primed_ = false;
-  double last_target_ = 0.0;
-  double target_rate_ = 0.0;
+  TargetRateFilter rate_;  ///< the filtered target rate
   double measured_f_ = 0.0;
   double target_f_ = 0.0;
   int direction_ = 0;

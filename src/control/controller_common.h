@@ -1,0 +1,73 @@
+// What the two EHPV steering controllers (control/steering_controller.h, the thesis law, and
+// control/smith_controller.h, the Smith predictor) do alike at the start of every step.
+//
+// Inputs : SteeringControllerInputs (target, measured, engaged, optional target rate; defined
+//          here, shared by both), dt [s].
+// Output : StepGate: the status a step that must not run returns (kOk when it may run);
+//          TargetRateFilter: the filtered target rate r_f [deg/s].
+// Equations (docs/system.md 6, per step of dt):
+//   gate         non-finite target or measured, or dt not a finite positive number
+//                  -> kNonFiniteInput;  not engaged -> kDisengaged;  else kOk
+//   raw rate     r_raw = the caller's rate when given (finite), else (x - x_last) / dt
+//                (x_last = x on the first step after a reset: the first rate is 0)
+//   filter       r_f += dt / (dt + T_r) * (r_raw - r_f)
+// Both are pure: no allocation, no I/O, no clock; nothing throws.
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+namespace ehsteer::control {
+
+struct SteeringControllerInputs {
+  double target_deg = 0.0;
+  double measured_deg = 0.0;
+  bool engaged = false;
+  /// The target's rate when the caller knows it better than a difference over this step can
+  /// (e.g. from the target frames' own timestamps, immune to the control loop's jitter) [deg/s];
+  /// NaN: difference the target over dt.
+  double target_rate_deg_s = std::numeric_limits<double>::quiet_NaN();
+};
+
+enum class ControllerStatus { kOk, kDisengaged, kNonFiniteInput };
+
+/// kOk when a controller step may run on `in` with `dt_s`; otherwise the fault or disengaged
+/// status the step returns (after resetting the controller).
+inline ControllerStatus StepGate(const SteeringControllerInputs& in, double dt_s) {
+  if (!std::isfinite(in.target_deg) || !std::isfinite(in.measured_deg) || !(dt_s > 0.0) ||
+      !std::isfinite(dt_s)) {
+    return ControllerStatus::kNonFiniteInput;
+  }
+  if (!in.engaged) return ControllerStatus::kDisengaged;
+  return ControllerStatus::kOk;
+}
+
+/// The target rate: a backward difference (or the caller's rate) through a first-order filter.
+struct TargetRateFilter {
+  bool primed = false;
+  double last_target_deg = 0.0;
+  double rate_deg_s = 0.0;  ///< r_f
+
+  void Reset() {
+    primed = false;
+    rate_deg_s = 0.0;
+  }
+  /// On the first step after a reset: x_last = target; true then (the caller primes its own state).
+  bool Prime(double target_deg) {
+    if (primed) return false;
+    primed = true;
+    last_target_deg = target_deg;
+    return true;
+  }
+  /// One step: `given_rate_deg_s` is used when finite (pass NaN to differentiate `target_deg`).
+  double Update(double target_deg, double given_rate_deg_s, double dt_s, double filter_s) {
+    const double raw_rate =
+        std::isfinite(given_rate_deg_s) ? given_rate_deg_s : (target_deg - last_target_deg) / dt_s;
+    last_target_deg = target_deg;
+    const double alpha = dt_s / (dt_s + filter_s);
+    rate_deg_s += alpha * (raw_rate - rate_deg_s);
+    return rate_deg_s;
+  }
+};
+
+}  // namespace ehsteer::control
