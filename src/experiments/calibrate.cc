@@ -47,6 +47,8 @@ constexpr double kSineMaxLagS = 1.5;
 
 std::string Deg(double v) { return fmt::format("{:+.2f} deg", v); }
 const char* DirName(int sign) { return sign > 0 ? "left (+)" : "right (-)"; }
+/// The direction of search index k (0: extend, +1; 1: retract, -1).
+int SearchSign(int k) { return k == 0 ? 1 : -1; }
 }  // namespace
 
 const char* ToString(CalibratorState s) {
@@ -462,12 +464,27 @@ void Calibrator::Plan() {
   if (phase_ == Phase::kEnd) Finish();
 }
 
+bool Calibrator::RecentreForProbe(double t_s) {
+  if (std::fabs(angle_deg_ - options_.centre_deg) > kRecentreDeg) {
+    BeginMove(Move{MoveKind::kPosition, 1, 0.0, options_.centre_deg, 0.0}, t_s);
+    return true;
+  }
+  return false;
+}
+
+Calibrator::Search& Calibrator::NextSearch() {
+  // Alternate the directions so that the wheel stays near the centre.
+  search_dir_ = 1 - search_dir_;
+  if (search_[search_dir_].done) search_dir_ = 1 - search_dir_;
+  return search_[search_dir_];
+}
+
 void Calibrator::PlanDeadBand() {
   const double t = result_.duration_s;
   for (int k = 0; k < 2; ++k) {
     Search& s = search_[k];
     if (s.done) continue;
-    const int sign = k == 0 ? 1 : -1;
+    const int sign = SearchSign(k);
     if (s.have_hi && s.hi - s.lo <= 1.0) {
       s.done = true;
       Dir(sign).dead_band_setpoint = s.hi;
@@ -477,20 +494,14 @@ void Calibrator::PlanDeadBand() {
   if (search_[0].done && search_[1].done) {
     phase_ = Phase::kImpulse;
     for (int k = 0; k < 2; ++k) {
-      const double db = *Dir(k == 0 ? 1 : -1).dead_band_setpoint;
+      const double db = *Dir(SearchSign(k)).dead_band_setpoint;
       search_[k] = Search{db, 250.0, false, false, 250.0};
     }
     return;
   }
-  if (std::fabs(angle_deg_ - options_.centre_deg) > kRecentreDeg) {
-    BeginMove(Move{MoveKind::kPosition, 1, 0.0, options_.centre_deg, 0.0}, t);
-    return;
-  }
-  // Alternate the directions so that the wheel stays near the centre.
-  search_dir_ = 1 - search_dir_;
-  if (search_[search_dir_].done) search_dir_ = 1 - search_dir_;
-  Search& s = search_[search_dir_];
-  const int sign = search_dir_ == 0 ? 1 : -1;
+  if (RecentreForProbe(t)) return;
+  Search& s = NextSearch();
+  const int sign = SearchSign(search_dir_);
   double sp;
   if (!s.have_hi) {
     sp = s.lo <= 0.0 ? kDeadBandFirst : s.lo + kDeadBandStep;
@@ -513,7 +524,7 @@ void Calibrator::PlanImpulse() {
   for (int k = 0; k < 2; ++k) {
     Search& s = search_[k];
     if (s.done) continue;
-    const int sign = k == 0 ? 1 : -1;
+    const int sign = SearchSign(k);
     const bool tried_max = s.lo >= 250.0 || s.have_hi;
     if (tried_max && (!s.have_hi || s.hi - s.lo <= kImpulseResolution)) {
       s.done = true;
@@ -533,14 +544,9 @@ void Calibrator::PlanImpulse() {
     rate_positioned_ = false;
     return;
   }
-  if (std::fabs(angle_deg_ - options_.centre_deg) > kRecentreDeg) {
-    BeginMove(Move{MoveKind::kPosition, 1, 0.0, options_.centre_deg, 0.0}, t);
-    return;
-  }
-  search_dir_ = 1 - search_dir_;
-  if (search_[search_dir_].done) search_dir_ = 1 - search_dir_;
-  Search& s = search_[search_dir_];
-  const int sign = search_dir_ == 0 ? 1 : -1;
+  if (RecentreForProbe(t)) return;
+  Search& s = NextSearch();
+  const int sign = SearchSign(search_dir_);
   // The largest pulse first (does any break away?), then bisection between db and the best.
   const bool tried_max = s.have_hi || s.lo >= 250.0;
   const double sp = tried_max ? std::round((s.lo + s.hi) / 2.0) : 250.0;

@@ -194,6 +194,10 @@ class Calibrator {
     bool done = false;
     double next = 0.0;
   };
+  /// The other direction's search unless it is done (then this one's again); sets search_dir_.
+  Search& NextSearch();
+  /// A move back to the centre when the wheel is more than kRecentreDeg off it (true: begun).
+  bool RecentreForProbe(double t_s);
   Search search_[2];
   int search_dir_ = 0;
   std::size_t rate_index_ = 0;
