@@ -3,7 +3,8 @@
 //
 // Inputs : SteeringControllerInputs (target, measured, engaged, optional target rate; defined
 //          here, shared by both), dt [s].
-// Output : StepGate: the status a step that must not run returns (kOk when it may run);
+// Output : BeginStep: the outputs a step starts from, status kOk when it may run, else the
+//          status a step that must not run returns;
 //          TargetRateFilter: the filtered target rate r_f [deg/s].
 // Equations (docs/system.md 6, per step of dt):
 //   gate         non-finite target or measured, or dt not a finite positive number
@@ -15,6 +16,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace ehsteer::control {
@@ -31,15 +33,34 @@ struct SteeringControllerInputs {
 
 enum class ControllerStatus { kOk, kDisengaged, kNonFiniteInput };
 
-/// kOk when a controller step may run on `in` with `dt_s`; otherwise the fault or disengaged
-/// status the step returns (after resetting the controller).
-inline ControllerStatus StepGate(const SteeringControllerInputs& in, double dt_s) {
+struct SteeringControllerOutputs {
+  double setpoint = 0.0;
+  double sp_proportional = 0.0;  ///< after the dead-band transform when enabled
+  double sp_dead_time = 0.0;
+  double sp_static_friction = 0.0;
+  double error_deg = 0.0;
+  double target_rate_deg_s = 0.0;
+  double predicted_deg = std::numeric_limits<double>::quiet_NaN();  ///< smith: wheel angle one dead time ahead
+  std::uint64_t impulses = 0;  ///< static-friction impulses fired since construction (not reset)
+  ControllerStatus status = ControllerStatus::kDisengaged;
+};
+
+/// The outputs a step starts from: the impulse count so far and the status, kOk when the step
+/// may run on `in` with `dt_s`; otherwise the fault or disengaged status the step returns (after
+/// resetting the controller).
+inline SteeringControllerOutputs BeginStep(const SteeringControllerInputs& in, double dt_s,
+                                           std::uint64_t impulses) {
+  SteeringControllerOutputs out;
+  out.impulses = impulses;
   if (!std::isfinite(in.target_deg) || !std::isfinite(in.measured_deg) || !(dt_s > 0.0) ||
       !std::isfinite(dt_s)) {
-    return ControllerStatus::kNonFiniteInput;
+    out.status = ControllerStatus::kNonFiniteInput;
+  } else if (!in.engaged) {
+    out.status = ControllerStatus::kDisengaged;
+  } else {
+    out.status = ControllerStatus::kOk;
   }
-  if (!in.engaged) return ControllerStatus::kDisengaged;
-  return ControllerStatus::kOk;
+  return out;
 }
 
 /// The target rate: a backward difference (or the caller's rate) through a first-order filter.

@@ -43,15 +43,13 @@ double SmithController::SetpointFor(double rate_deg_s) const {
 }
 
 SteeringControllerOutputs SmithController::Step(const SteeringControllerInputs& in, double dt_s) {
-  SteeringControllerOutputs out;
-  out.impulses = impulses_;
-  if (const ControllerStatus gate = StepGate(in, dt_s); gate != ControllerStatus::kOk) {
+  SteeringControllerOutputs out = BeginStep(in, dt_s, impulses_);
+  if (out.status != ControllerStatus::kOk) {
     Reset();
-    out.status = gate;
     return out;
   }
-  const auto& p = params_;
   rate_.Prime(in.target_deg);
+  const auto& p = params_;
   // Target rate and acceleration (the same filtered difference as the thesis controller).
   const double last_rate = rate_.rate_deg_s;
   const double rate_f = rate_.Update(in.target_deg, in.target_rate_deg_s, dt_s, p.target_rate_filter_s);
@@ -103,7 +101,6 @@ SteeringControllerOutputs SmithController::Step(const SteeringControllerInputs& 
   out.target_rate_deg_s = rate_f;
   out.predicted_deg = predicted;
   out.impulses = impulses_;
-  out.status = ControllerStatus::kOk;
   return out;
 }
 

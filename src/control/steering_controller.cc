@@ -46,11 +46,9 @@ void SteeringController::Reset() {
 }
 
 SteeringControllerOutputs SteeringController::Step(const SteeringControllerInputs& in, double dt_s) {
-  SteeringControllerOutputs out;
-  out.impulses = impulses_;
-  if (const ControllerStatus gate = StepGate(in, dt_s); gate != ControllerStatus::kOk) {
+  SteeringControllerOutputs out = BeginStep(in, dt_s, impulses_);
+  if (out.status != ControllerStatus::kOk) {
     Reset();
-    out.status = gate;
     return out;
   }
   const auto& p = params_;
@@ -114,7 +112,6 @@ SteeringControllerOutputs SteeringController::Step(const SteeringControllerInput
   out.impulses = impulses_;
   out.setpoint = Clamp(out.sp_dead_time + out.sp_proportional + out.sp_static_friction,
                        -p.max_setpoint, p.max_setpoint);
-  out.status = ControllerStatus::kOk;
   return out;
 }
 

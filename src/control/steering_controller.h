@@ -72,19 +72,7 @@ struct SteeringControllerParams {
   void Validate() const;
 };
 
-// SteeringControllerInputs and ControllerStatus: control/controller_common.h
-
-struct SteeringControllerOutputs {
-  double setpoint = 0.0;
-  double sp_proportional = 0.0;  ///< after the dead-band transform when enabled
-  double sp_dead_time = 0.0;
-  double sp_static_friction = 0.0;
-  double error_deg = 0.0;
-  double target_rate_deg_s = 0.0;
-  double predicted_deg = std::numeric_limits<double>::quiet_NaN();  ///< smith: wheel angle one dead time ahead
-  std::uint64_t impulses = 0;  ///< static-friction impulses fired since construction (not reset)
-  ControllerStatus status = ControllerStatus::kDisengaged;
-};
+// SteeringControllerInputs, ControllerStatus, SteeringControllerOutputs: control/controller_common.h
 
 class SteeringController {
  public:
