@@ -12,12 +12,16 @@
 //   raw rate     r_raw = the caller's rate when given (finite), else (x - x_last) / dt
 //                (x_last = x on the first step after a reset: the first rate is 0)
 //   filter       r_f += dt / (dt + T_r) * (r_raw - r_f)
-// Both are pure: no allocation, no I/O, no clock; nothing throws.
+//   impulse      StaticFrictionImpulse: armed by the caller (its direction changed); fires once
+//                when armed, d != 0, |e| > e_th and sign(e) = d: +-I_sf for the next T_sf seconds
+// All are pure: no allocation, no I/O, no clock; nothing throws.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 #include <limits>
+
+#include "common/units.h"
 
 namespace ehsteer::control {
 
@@ -88,6 +92,36 @@ struct TargetRateFilter {
     const double alpha = dt_s / (dt_s + filter_s);
     rate_deg_s += alpha * (raw_rate - rate_deg_s);
     return rate_deg_s;
+  }
+};
+
+/// The static-friction impulse of docs/system.md 6 (the firing and the hold, not the arming rule).
+struct StaticFrictionImpulse {
+  bool armed = false;
+  double remaining_s = 0.0;
+  int direction = 0;
+
+  void Reset() {
+    armed = false;
+    remaining_s = 0.0;
+    direction = 0;
+  }
+  /// One step with wanted direction `dir` and error `error_deg`: the impulse's set-point term
+  /// (0 when none is held); a firing counts in `impulses`.
+  double Update(int dir, double error_deg, double threshold_deg, double impulse, double duration_s,
+                double dt_s, std::uint64_t& impulses) {
+    if (armed && dir != 0 && std::fabs(error_deg) > threshold_deg && Sign(error_deg) == dir) {
+      armed = false;
+      remaining_s = duration_s;
+      direction = dir;
+      ++impulses;
+    }
+    double sp = 0.0;
+    if (remaining_s > 0.0) {
+      sp = direction * impulse;
+      remaining_s -= dt_s;
+    }
+    return sp;
   }
 };
 

@@ -26,9 +26,7 @@ void SmithController::Reset() {
   in_flight_.fill(0.0);
   head_ = 0;
   detector_.Reset();
-  sf_armed_ = false;
-  sf_remaining_s_ = 0.0;
-  sf_direction_ = 0;
+  sf_.Reset();
 }
 
 double SmithController::ModelRate(double setpoint) const {
@@ -76,17 +74,9 @@ SteeringControllerOutputs SmithController::Step(const SteeringControllerInputs& 
   // Static-friction impulse, armed by the hysteresis direction (no chatter on a noisy target).
   if (p.static_friction) {
     const int dir = detector_.Update(in.target_deg, dt_s);
-    if (detector_.changed()) sf_armed_ = true;
-    if (sf_armed_ && dir != 0 && std::fabs(e) > p.sf_threshold_deg && Sign(e) == dir) {
-      sf_armed_ = false;
-      sf_remaining_s_ = p.sf_duration_s;
-      sf_direction_ = dir;
-      ++impulses_;
-    }
-    if (sf_remaining_s_ > 0.0) {
-      out.sp_static_friction = sf_direction_ * p.sf_impulse;
-      sf_remaining_s_ -= dt_s;
-    }
+    if (detector_.changed()) sf_.armed = true;
+    out.sp_static_friction =
+        sf_.Update(dir, e, p.sf_threshold_deg, p.sf_impulse, p.sf_duration_s, dt_s, impulses_);
   }
   const double raw_sp = out.sp_proportional + out.sp_static_friction;
   out.setpoint = Clamp(raw_sp, -p.max_setpoint, p.max_setpoint);

@@ -64,9 +64,7 @@ class SmithController {
   std::array<double, kMaxDelaySteps> in_flight_{};  ///< model motion per past step [deg]
   std::size_t head_ = 0;
   DirectionDetector detector_;
-  bool sf_armed_ = false;
-  double sf_remaining_s_ = 0.0;
-  int sf_direction_ = 0;
+  StaticFrictionImpulse sf_;
   std::uint64_t impulses_ = 0;
 };
 

@@ -40,8 +40,7 @@ SteeringController::SteeringController(const SteeringControllerParams& params)
 void SteeringController::Reset() {
   rate_.Reset();
   direction_ = 0;
-  sf_armed_ = false;
-  sf_remaining_s_ = 0.0;
+  sf_.Reset();
   detector_.Reset();
 }
 
@@ -94,18 +93,11 @@ SteeringControllerOutputs SteeringController::Step(const SteeringControllerInput
     }
     if (dir != 0 && dir != direction_) {
       direction_ = dir;
-      sf_armed_ = true;
+      sf_.armed = true;
     }
-    if (sf_armed_ && std::fabs(e) > p.sf_threshold_deg && Sign(e) == direction_) {
-      sf_armed_ = false;
-      sf_remaining_s_ = p.sf_duration_s;
-      sf_direction_ = direction_;
-      ++impulses_;
-    }
-    if (sf_remaining_s_ > 0.0) {
-      out.sp_static_friction = sf_direction_ * p.sf_impulse;
-      sf_remaining_s_ -= dt_s;
-    }
+    // Armed only with direction_ != 0 (it is set then), so the impulse's d != 0 test is the rule's.
+    out.sp_static_friction =
+        sf_.Update(direction_, e, p.sf_threshold_deg, p.sf_impulse, p.sf_duration_s, dt_s, impulses_);
   }
   out.error_deg = e;
   out.target_rate_deg_s = target_rate;

@@ -88,9 +88,7 @@ class SteeringController {
   double measured_f_ = 0.0;
   double target_f_ = 0.0;
   int direction_ = 0;
-  bool sf_armed_ = false;
-  double sf_remaining_s_ = 0.0;
-  int sf_direction_ = 0;
+  StaticFrictionImpulse sf_;
   DirectionDetector detector_;
   std::uint64_t impulses_ = 0;
 };
