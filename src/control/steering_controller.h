@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "control/controller_common.h"
 #include "control/direction_detector.h"
 
 namespace ehsteer::control {
@@ -71,29 +72,7 @@ struct SteeringControllerParams {
   void Validate() const;
 };
 
-struct SteeringControllerInputs {
-  double target_deg = 0.0;
-  double measured_deg = 0.0;
-  bool engaged = false;
-  /// The target's rate when the caller knows it better than a difference over this step can
-  /// (e.g. from the target frames' own timestamps, immune to the control loop's jitter) [deg/s];
-  /// NaN: difference the target over dt.
-  double target_rate_deg_s = std::numeric_limits<double>::quiet_NaN();
-};
-
-enum class ControllerStatus { kOk, kDisengaged, kNonFiniteInput };
-
-struct SteeringControllerOutputs {
-  double setpoint = 0.0;
-  double sp_proportional = 0.0;  ///< after the dead-band transform when enabled
-  double sp_dead_time = 0.0;
-  double sp_static_friction = 0.0;
-  double error_deg = 0.0;
-  double target_rate_deg_s = 0.0;
-  double predicted_deg = std::numeric_limits<double>::quiet_NaN();  ///< smith: wheel angle one dead time ahead
-  std::uint64_t impulses = 0;  ///< static-friction impulses fired since construction (not reset)
-  ControllerStatus status = ControllerStatus::kDisengaged;
-};
+// SteeringControllerInputs, ControllerStatus, SteeringControllerOutputs: control/controller_common.h
 
 class SteeringController {
  public:
@@ -105,15 +84,11 @@ class SteeringController {
  private:
   SteeringControllerParams params_;
   double k_sp_;
-  bool primed_ = false;
-  double last_target_ = 0.0;
-  double target_rate_ = 0.0;
+  TargetRateFilter rate_;  ///< the filtered target rate
   double measured_f_ = 0.0;
   double target_f_ = 0.0;
   int direction_ = 0;
-  bool sf_armed_ = false;
-  double sf_remaining_s_ = 0.0;
-  int sf_direction_ = 0;
+  StaticFrictionImpulse sf_;
   DirectionDetector detector_;
   std::uint64_t impulses_ = 0;
 };
