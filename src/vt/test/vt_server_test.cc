@@ -191,6 +191,8 @@ TEST(VtServerTest, StartWithTokenAndSameOriginSwitchesAutoSteerOnAndStopOff) {
   auto off = c.Post("/api/autosteer", rig.Good(), R"({"on": false})", kJson);
   ASSERT_TRUE(off);
   EXPECT_EQ(off->status, 200) << off->body;
+  // Off, too, is applied on the node's next tick.
+  for (int i = 0; i < 50 && rig.SwitchOn(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_FALSE(rig.SwitchOn());
 }
 
