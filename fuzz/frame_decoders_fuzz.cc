@@ -64,8 +64,4 @@ void FuzzOne(const can::Frame& f) {
 }  // namespace
 }  // namespace ehsteer::fuzz
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  FuzzedDataProvider in(data, size);
-  ehsteer::fuzz::FuzzOne(ehsteer::fuzz::ConsumeFrame(in));
-  return 0;
-}
+EHSTEER_FUZZ_ONE_FRAME_PER_INPUT(ehsteer::fuzz::FuzzOne)

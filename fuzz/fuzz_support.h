@@ -1,5 +1,6 @@
 // Shared by the libFuzzer harnesses: a property check that stops the run with a message (a
-// finding), and a CAN frame drawn from fuzz input that is likely to reach a decoder.
+// finding), a CAN frame drawn from fuzz input that is likely to reach a decoder, and the entry
+// point of a one-frame-per-input harness.
 #pragma once
 
 #include <fuzzer/FuzzedDataProvider.h>
@@ -22,6 +23,15 @@ namespace ehsteer::fuzz {
 }
 
 #define EHSTEER_FUZZ_CHECK(cond, what) ((cond) ? static_cast<void>(0) : ::ehsteer::fuzz::Fail(what))
+
+/// The libFuzzer entry point of a harness that checks one frame per input: `check` (a function
+/// of `const can::Frame&`) on the frame ConsumeFrame draws from the input.
+#define EHSTEER_FUZZ_ONE_FRAME_PER_INPUT(check)                                        \
+  extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {  \
+    FuzzedDataProvider in(data, size);                                                 \
+    check(::ehsteer::fuzz::ConsumeFrame(in));                                          \
+    return 0;                                                                          \
+  }
 
 /// A frame whose identifier is, most of the time, one of the database's messages (kMessageSpecs)
 /// with drawn priority, source, destination and valve number; otherwise any 32-bit value. The

@@ -10,20 +10,7 @@ EHSTEER=${1:-build/src/apps/ehsteer}
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 # The in-process matrix's rig: HIL sine 5 deg at 0.5 Hz (zero crossings at 0.5 + k s).
-cat > "$WORK/sine.toml" <<'TOML'
-name = "faults-udp"
-system = "ehpv"
-pump_flow_lpm = 19.3
-[target]
-kind = "sine"
-amplitude_deg = 5.0
-frequency_hz = 0.5
-start_s = 0.5
-[load]
-kind = "hil"
-[controller]
-tau_dt_s = 0.15
-TOML
+"$EHSTEER" faults --rig sine > "$WORK/sine.toml" || { echo "$EHSTEER faults --rig sine failed"; exit 1; }
 ONSET=2.5      # plant time; a zero crossing of the sine: the wheel is moving
 BASE=23100
 fail=0

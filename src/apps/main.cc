@@ -11,7 +11,7 @@
 //   ehsteer sweep SCENARIO --grid key=v1,v2,... [--grid ...] [--jobs N] [--shard i/n] [--out DIR]  (sweep_command.h)
 //   ehsteer bench [--json] [--seconds S] [--field-seconds S]
 //   ehsteer golden [--regenerate] [--source-dir DIR]
-//   ehsteer faults [--json] [--case ID]... [--list]
+//   ehsteer faults [--json] [--case ID]... [--list] [--rig sine|field]
 //   ehsteer ecu|plant --config FILE --can1 SPEC --can2 SPEC [--duration S] [--sched-fifo] ...
 //   ehsteer tracker --config FILE --can1 SPEC [--duration S] [--sched-fifo] [--log FILE]
 //   ehsteer can decode FILE [--limit N]
@@ -51,9 +51,8 @@ using namespace ehsteer;
 using namespace ehsteer::experiments;
 
 Scenario LoadWithSettings(const std::string& file, const std::vector<std::string>& sets) {
-  Scenario s = file.empty() ? ParseScenario("", "built-in HIL sine") : LoadScenario(file);
-  ApplySettings(s, sets);
-  return s;
+  // The file and its settings, validated once.
+  return file.empty() ? ParseScenario("", "built-in HIL sine", sets) : LoadScenario(file, sets);
 }
 
 void ProgressLine(double done, double total) {
@@ -296,6 +295,8 @@ int main(int argc, char** argv) {
   faults->add_flag("--json", json, "print the matrix as one JSON object");
   faults->add_option("--case", fault_cases, "run only this case (repeatable; see --list)");
   faults->add_flag("--list", fault_list, "list the case ids");
+  std::string fault_rig;
+  faults->add_option("--rig", fault_rig, "print the scenario TOML of a rig the cases run on (sine, field)");
 
   ehsteer::apps::CanCommands can_commands(app);
   ehsteer::apps::VtCommands vt_commands(app);
@@ -410,6 +411,10 @@ int main(int argc, char** argv) {
     if (*faults) {
       if (fault_list) {
         for (const auto& id : FaultCaseIds()) std::cout << id << "\n";
+        return 0;
+      }
+      if (!fault_rig.empty()) {
+        std::cout << FaultRigScenario(fault_rig);
         return 0;
       }
       FaultMatrix m;

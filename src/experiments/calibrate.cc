@@ -692,8 +692,7 @@ CalibrationResult CalibrateOnTwin(const Scenario& scenario, const TwinCalibratio
   c.system = sim::SteeringSystem::kEhpv;
   c.field.path.kind = sim::PathKind::kNone;
   c.target = sim::TargetProfile{};  // the rig's target source sends a constant; nobody listens
-  c.target.offset_deg = c.initial_angle_deg;
-  c.Validate();
+  c.target.offset_deg = c.initial_angle_deg;  // the rig validates the config it is built with
   can::VirtualBus bus1(sim::ChannelParams(1));
   can::VirtualBus bus2(sim::ChannelParams(2));
   sim::HilRig rig(c, bus1, bus2, /*with_ecu=*/false);

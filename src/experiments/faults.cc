@@ -33,7 +33,8 @@ constexpr TimeNs kReengageAfterNs = 600 * kNsPerMs;  // recovery case: operator'
 constexpr TimeNs kRecoveryWindowNs = 1200 * kNsPerMs;
 
 // The rig of every case: the HIL sine, fast (0.5 Hz) so the valve is open at the onset; the
-// dead time given (no identification run).
+// dead time given (no identification run). `ehsteer faults --rig sine|field` prints these two
+// for the process tests (tools/faults-udp.sh, src/apps/test/field_process_test.sh).
 constexpr const char* kSineScenario = R"(
 name = "faults"
 system = "ehpv"
@@ -392,8 +393,7 @@ FaultRow Run(const CaseDef& def) {
   if (def.guidance) cfg.ecu.command_source = ecu::CommandSource::kGuidance;
   if (def.accept_tracker_name_only) cfg.ecu.accept_names = {can::EncodeName(ecu::PathTrackerConfig{}.name)};
   const TimeNs end = kOnsetNs + (def.kind == Kind::kRecover ? kRecoveryWindowNs : kWindowNs);
-  cfg.duration_s = ToSeconds(end);
-  cfg.Validate();
+  cfg.duration_s = ToSeconds(end);  // the rig validates the config it is built with
 
   can::VirtualBus bus1(sim::ChannelParams(1));
   can::VirtualBus bus2(sim::ChannelParams(2));
@@ -497,6 +497,12 @@ int FaultMatrix::passed() const {
   int n = 0;
   for (const auto& r : rows) n += r.pass ? 1 : 0;
   return n;
+}
+
+std::string FaultRigScenario(const std::string& rig) {
+  if (rig == "sine") return kSineScenario;
+  if (rig == "field") return kFieldScenario;
+  ThrowConfigError("--rig", rig, "unknown rig (sine or field)");
 }
 
 std::vector<std::string> FaultCaseIds() {

@@ -45,6 +45,10 @@ struct FaultMatrix {
   int passed() const;
 };
 
+/// The scenario TOML the cases run on: "sine" (the HIL sine, every case but the GNSS ones) or
+/// "field" (path Test 2 at 5.5 km/h); `ehsteer faults --rig NAME`, so that the process tests run
+/// the same rig. Throws ConfigError naming another name.
+std::string FaultRigScenario(const std::string& rig);
 std::vector<std::string> FaultCaseIds();
 /// Runs one case in-process; throws ConfigError naming an unknown id.
 FaultRow RunFaultCase(const std::string& id);

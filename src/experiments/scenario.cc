@@ -572,7 +572,34 @@ void Finish(Scenario& s, const std::string& origin) {
 
 }  // namespace
 
+namespace {
+void SetOnly(Scenario& s, const std::string& assignment);
+
+// Every setting, then the one validation of the scenario (Finish). A failure is reported against
+// "--set" unless the file alone fails too (then against the file): that second check runs only
+// on the error path, so a good scenario is validated once.
+void FinishWithSettings(Scenario& s, const std::vector<std::string>& settings, const std::string& origin) {
+  if (settings.empty()) {
+    Finish(s, origin);
+    return;
+  }
+  const Scenario as_parsed = s;
+  try {
+    for (const auto& a : settings) SetOnly(s, a);
+    Finish(s, "--set");
+  } catch (const ConfigError&) {
+    Scenario file_only = as_parsed;
+    Finish(file_only, origin);  // throws when the file is at fault
+    throw;
+  }
+}
+}  // namespace
+
 Scenario ParseScenario(const std::string& text, const std::string& origin) {
+  return ParseScenario(text, origin, {});
+}
+
+Scenario ParseScenario(const std::string& text, const std::string& origin, const std::vector<std::string>& settings) {
   Scenario s;
   s.path = origin;
   toml::table table;
@@ -585,12 +612,14 @@ Scenario ParseScenario(const std::string& text, const std::string& origin) {
   }
   Registry reg(s, std::filesystem::path(origin).parent_path().string());
   Walk(table, "", reg, origin);
-  Finish(s, origin.empty() ? "scenario" : origin);
+  FinishWithSettings(s, settings, origin.empty() ? "scenario" : origin);
   return s;
 }
 
-Scenario LoadScenario(const std::string& path) {
-  return ParseScenario(ReadRegularFile("scenario file", path, kMaxScenarioFileBytes), path);
+Scenario LoadScenario(const std::string& path) { return LoadScenario(path, {}); }
+
+Scenario LoadScenario(const std::string& path, const std::vector<std::string>& settings) {
+  return ParseScenario(ReadRegularFile("scenario file", path, kMaxScenarioFileBytes), path, settings);
 }
 
 namespace {

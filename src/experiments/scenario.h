@@ -47,6 +47,11 @@ struct KeyInfo {
 Scenario LoadScenario(const std::string& path);
 /// Parses scenario text (used by LoadScenario and tests); `origin` names it in messages.
 Scenario ParseScenario(const std::string& text, const std::string& origin);
+/// LoadScenario / ParseScenario with "key=value" settings (ApplySettings' rules) applied before
+/// the scenario's one validation: the file plus its settings are checked once, not twice. A
+/// value that fails is reported against "--set", a file that fails on its own against the file.
+Scenario LoadScenario(const std::string& path, const std::vector<std::string>& settings);
+Scenario ParseScenario(const std::string& text, const std::string& origin, const std::vector<std::string>& settings);
 /// Applies "key=value" (the value is TOML: 3.5, true, "sine"), then validates the scenario.
 /// Throws ConfigError.
 void ApplySetting(Scenario& scenario, const std::string& assignment);

@@ -8,36 +8,22 @@ source "$(dirname "${BASH_SOURCE[0]}")/check.sh"
 pids=""
 trap 'for p in $pids; do kill $p 2>/dev/null; done; rm -rf "$out"' EXIT
 
-cat > "$out/field.toml" <<TOML
-name = "field-3proc"
-system = "ehpv"
-duration_s = 14.0
-pump_flow_lpm = 12.0
-[load]
-kind = "field"
-[field]
-enabled = true
-speed_kmh = 5.5
-[path]
-kind = "test2"
-length_m = 15.0
-[controller]
-dead_time = true
-tau_dt_s = 0.19
-dead_band = true
-static_friction = true
-TOML
+# The fault matrix's field rig (path Test 2 at 5.5 km/h, `ehsteer faults --rig field`), shortened
+# to a 15 m line, with the full controller; every process gets the same overrides.
+"$EHSTEER" faults --rig field > "$out/field.toml"
+sets=(--set duration_s=14.0 --set path.length_m=15.0 --set controller.dead_time=true
+      --set controller.tau_dt_s=0.19 --set controller.dead_band=true --set controller.static_friction=true)
 
 # Ports: channel 1 - plant 23001, ECU 23011, tracker 23021; channel 2 - plant 23002, ECU 23012.
-"$EHSTEER" ecu --config "$out/field.toml" --can1 udp:127.0.0.1:23011,23001,23021 \
+"$EHSTEER" ecu --config "$out/field.toml" "${sets[@]}" --can1 udp:127.0.0.1:23011,23001,23021 \
   --can2 udp:127.0.0.1:23012,23002 --duration 13 > "$out/ecu.txt" 2>&1 &
 pids="$pids $!"
-"$EHSTEER" tracker --config "$out/field.toml" --can1 udp:127.0.0.1:23021,23001,23011 \
+"$EHSTEER" tracker --config "$out/field.toml" "${sets[@]}" --can1 udp:127.0.0.1:23021,23001,23011 \
   --duration 15 --log "$out/tracker.csv" > "$out/tracker.txt" 2>&1 &
 tracker_pid=$!
 pids="$pids $tracker_pid"
 sleep 0.3
-"$EHSTEER" plant --config "$out/field.toml" --no-tracker --duration 12 --json \
+"$EHSTEER" plant --config "$out/field.toml" "${sets[@]}" --no-tracker --duration 12 --json \
   --can1 udp:127.0.0.1:23001,23011,23021 --can2 udp:127.0.0.1:23002,23012 --out "$out" \
   > "$out/plant.txt" 2> "$out/plant.err"
 rc=$?

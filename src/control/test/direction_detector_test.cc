@@ -5,6 +5,11 @@
 namespace ehsteer::control {
 namespace {
 
+/// the noise estimate after 2000 steps of a steady alternation: its filter has settled
+constexpr double kSettledNoiseTolDeg = 1e-6;
+/// the band, a multiple of the settled noise estimate
+constexpr double kSettledBandTolDeg = 1e-5;
+
 constexpr double kDt = 0.01;
 
 TEST(DirectionDetectorTest, BandIsTheNoiseTimesItsFactorOrTheMinimum) {
@@ -13,8 +18,8 @@ TEST(DirectionDetectorTest, BandIsTheNoiseTimesItsFactorOrTheMinimum) {
   EXPECT_DOUBLE_EQ(d.band_deg(), p.min_band_deg);
   // A target alternating +-0.1: every second difference is 0.4 -> sigma -> 0.4.
   for (int k = 0; k < 2000; ++k) d.Update(k % 2 ? 0.1 : -0.1, kDt);
-  EXPECT_NEAR(d.noise_deg(), 0.4, 1e-6);
-  EXPECT_NEAR(d.band_deg(), 4.0 * 0.4, 1e-5);
+  EXPECT_NEAR(d.noise_deg(), 0.4, kSettledNoiseTolDeg);
+  EXPECT_NEAR(d.band_deg(), 4.0 * 0.4, kSettledBandTolDeg);
   int changes = 0;  // once the band has grown, +-0.1 never flips it
   for (int k = 0; k < 1000; ++k) changes += (d.Update(k % 2 ? 0.1 : -0.1, kDt), d.changed());
   EXPECT_EQ(changes, 0);

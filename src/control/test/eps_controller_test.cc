@@ -4,8 +4,17 @@
 
 #include <gtest/gtest.h>
 
+#include "common/test/tolerances.h"
+
 namespace ehsteer::control {
 namespace {
+
+/// the I2t fold-back instant against its closed form: 1 % (the heat is integrated step by step)
+constexpr double kFoldBackRelTol = 0.01;
+/// the cool-down time against tau ln(1 / 0.9): it starts from "about 1", not exactly 1
+constexpr double kCoolDownTolS = 0.3;
+/// the predicted target of a ramp after 2 s: the rate filter has settled
+constexpr double kSettledPredictionTolDeg = 1e-3;
 
 constexpr double kDt = 0.001;
 
@@ -33,7 +42,7 @@ TEST(EpsControllerTest, ProportionalTermIsColumnTorqueOverTheGearRatio) {
   EpsController c(p);
   const double e_col = 1.0;  // one column degree of error
   const auto out = c.Step({e_col / p.column_per_wheel_deg, 0.0, true}, kDt);
-  EXPECT_NEAR(out.motor_torque_nm, p.kp_nm_per_deg * e_col / p.gear_ratio, 1e-12);
+  EXPECT_NEAR(out.motor_torque_nm, p.kp_nm_per_deg * e_col / p.gear_ratio, test::kRoundOffTol);
   EXPECT_FALSE(out.saturated);
 }
 
@@ -44,7 +53,7 @@ TEST(EpsControllerTest, TheIntegralDoesNotWindUpWhileTheCurrentIsLimited) {
   for (int i = 0; i < 2000; ++i) c.Step({10.0, 0.0, true}, kDt);  // held: 120 column deg short
   // Arriving on the reference: no stored integral pushes it past.
   const auto out = c.Step({10.0, 10.0 * p.column_per_wheel_deg, true}, kDt);
-  EXPECT_NEAR(out.motor_torque_nm, 0.0, 1e-9);
+  EXPECT_NEAR(out.motor_torque_nm, 0.0, test::kClosedFormTol);
 }
 
 TEST(EpsControllerTest, SustainedPeakTorqueFoldsBackToTheContinuousRatingAfterTheI2tTime) {
@@ -57,7 +66,7 @@ TEST(EpsControllerTest, SustainedPeakTorqueFoldsBackToTheContinuousRatingAfterTh
     c.Step({10.0, 0.0, true}, kDt);
     if (c.thermally_limited()) folded_at = i * kDt;
   }
-  EXPECT_NEAR(folded_at, t_fold, 0.01 * t_fold);
+  EXPECT_NEAR(folded_at, t_fold, kFoldBackRelTol * t_fold);
   EXPECT_EQ(c.Step({10.0, 0.0, true}, kDt).motor_torque_nm, p.continuous_torque_nm);
 }
 
@@ -72,7 +81,7 @@ TEST(EpsControllerTest, ThePeakComesBackOnceTheWindingHasCooled) {
     ++released_steps;
   }
   // From about 1 down to 0.9 with no current: tau ln(1 / 0.9) = 2.1 s at tau = 20 s.
-  EXPECT_NEAR(released_steps * kDt, p.thermal_time_constant_s * std::log(1.0 / 0.9), 0.3);
+  EXPECT_NEAR(released_steps * kDt, p.thermal_time_constant_s * std::log(1.0 / 0.9), kCoolDownTolS);
   EXPECT_EQ(c.Step({10.0, 0.0, true}, kDt).motor_torque_nm, p.peak_torque_nm);
 }
 
@@ -112,9 +121,9 @@ TEST(EpsDelayAwareTest, ReferenceIsThePredictedTargetPlusTheDeadBandInTheWantedD
     out = c.Step({rate * k * dt, 0.0, true}, dt);
   }
   const double target = rate * 1999 * dt;
-  EXPECT_NEAR(out.predicted_target_deg, target + p.predict_horizon_s * rate, 1e-3);
+  EXPECT_NEAR(out.predicted_target_deg, target + p.predict_horizon_s * rate, kSettledPredictionTolDeg);
   EXPECT_NEAR(out.column_reference_deg,
-              p.column_per_wheel_deg * out.predicted_target_deg + p.deadband_column_deg, 1e-9);
+              p.column_per_wheel_deg * out.predicted_target_deg + p.deadband_column_deg, test::kClosedFormTol);
 }
 
 TEST(EpsDelayAwareTest, ThePidKindIgnoresThePrediction) {

@@ -5,13 +5,16 @@
 
 #include <gtest/gtest.h>
 
+#include "common/test/tolerances.h"
 #include "control/steering_law.h"
 
 namespace ehsteer::control {
 namespace {
 
+/// the closed loop on the model plant settles on the target within the transform's rounding
+constexpr double kRegulatedAngleTolDeg = 0.05;
+
 constexpr double kDt = 0.01;
-constexpr double kTol = 1e-9;
 
 SteeringControllerParams Smith() {
   SteeringControllerParams p;
@@ -27,9 +30,9 @@ SteeringControllerInputs Engaged(double target, double measured) { return {targe
 TEST(SmithControllerTest, RateModelIsTheInverseValveTransformReadForwards) {
   SmithController c(Smith());
   EXPECT_EQ(c.ModelRate(30.0), 0.0);  // inside the transform's dead band
-  EXPECT_NEAR(c.ModelRate(32.569 * std::exp(0.0408 * 20.0)), 20.0, 1e-9);
-  EXPECT_NEAR(c.ModelRate(-32.569 * std::exp(0.0408 * 7.0)), -7.0, 1e-9);
-  EXPECT_NEAR(c.SetpointFor(-7.0), -32.569 * std::exp(0.0408 * 7.0), 1e-9);
+  EXPECT_NEAR(c.ModelRate(32.569 * std::exp(0.0408 * 20.0)), 20.0, test::kClosedFormTol);
+  EXPECT_NEAR(c.ModelRate(-32.569 * std::exp(0.0408 * 7.0)), -7.0, test::kClosedFormTol);
+  EXPECT_NEAR(c.SetpointFor(-7.0), -32.569 * std::exp(0.0408 * 7.0), test::kClosedFormTol);
   EXPECT_EQ(c.SetpointFor(0.0), 0.0);
 }
 
@@ -38,9 +41,9 @@ TEST(SmithControllerTest, FirstStepIsTheTransformOfKpTimesTheError) {
   SmithController c(p);
   const auto out = c.Step(Engaged(1.0, 0.0), kDt);
   // Nothing in flight yet, target still: demand = Kp e.
-  EXPECT_NEAR(out.predicted_deg, 0.0, kTol);
-  EXPECT_NEAR(out.error_deg, 1.0, kTol);
-  EXPECT_NEAR(out.setpoint, 32.569 * std::exp(0.0408 * p.smith_kp_per_s * 1.0), 1e-9);
+  EXPECT_NEAR(out.predicted_deg, 0.0, test::kClosedFormTol);
+  EXPECT_NEAR(out.error_deg, 1.0, test::kClosedFormTol);
+  EXPECT_NEAR(out.setpoint, 32.569 * std::exp(0.0408 * p.smith_kp_per_s * 1.0), test::kClosedFormTol);
 }
 
 TEST(SmithControllerTest, PredictorAddsTheModelMotionOfTheLastDeadTime) {
@@ -59,7 +62,7 @@ TEST(SmithControllerTest, PredictorAddsTheModelMotionOfTheLastDeadTime) {
   const int n = static_cast<int>(std::lround(p.smith_dead_time_s / kDt));
   // The last step's prediction used the set-points of steps 39-n .. 38.
   for (int j = 39 - n; j <= 38; ++j) expected += rates[static_cast<std::size_t>(j)] * kDt;
-  EXPECT_NEAR(out.predicted_deg, expected, 1e-9);
+  EXPECT_NEAR(out.predicted_deg, expected, test::kClosedFormTol);
 }
 
 TEST(SmithControllerTest, ADelayFreeLoopSeesNoOvershootOnAStep) {
@@ -77,7 +80,7 @@ TEST(SmithControllerTest, ADelayFreeLoopSeesNoOvershootOnAStep) {
     angle += c.ModelRate(sp[sp.size() - 1 - static_cast<std::size_t>(n)]) * kDt;
     peak = std::max(peak, angle);
   }
-  EXPECT_NEAR(angle, 5.0, 0.05);
+  EXPECT_NEAR(angle, 5.0, kRegulatedAngleTolDeg);
   EXPECT_LT(peak, 5.0 + 0.05);
 }
 
@@ -88,8 +91,8 @@ TEST(SmithControllerTest, TargetIsPredictedOverTheDeadTimePlusTheRateFilter) {
   SteeringControllerInputs in = Engaged(0.0, 0.0);
   in.target_rate_deg_s = 4.0;
   const auto out = c.Step(in, kDt);
-  EXPECT_NEAR(out.target_rate_deg_s, 4.0, kTol);
-  EXPECT_NEAR(out.error_deg, (p.smith_dead_time_s) * 4.0, 1e-9);
+  EXPECT_NEAR(out.target_rate_deg_s, 4.0, test::kClosedFormTol);
+  EXPECT_NEAR(out.error_deg, (p.smith_dead_time_s) * 4.0, test::kClosedFormTol);
 }
 
 TEST(SmithControllerTest, IntegralDoesNotWindUpWhileTheSetpointSaturates) {

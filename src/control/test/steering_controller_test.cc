@@ -4,17 +4,29 @@
 
 #include <gtest/gtest.h>
 
+#include "common/test/tolerances.h"
+
 namespace ehsteer::control {
 namespace {
 
+/// a set-point of order 30..250 through the exponential transform against exp written out
+constexpr double kTransformSetpointTol = 1e-6;
+
 constexpr double kDt = 0.01;
-constexpr double kTol = 1e-9;
 
 SteeringControllerParams POnly() {
   SteeringControllerParams p;
   p.dead_time = false;
   p.dead_band = false;
   p.static_friction = false;
+  return p;
+}
+
+// P plus the static-friction impulse, the target rate unfiltered so that the error is exact.
+SteeringControllerParams StaticFrictionOnly() {
+  auto p = POnly();
+  p.static_friction = true;
+  p.target_rate_filter_s = 0.0;
   return p;
 }
 
@@ -25,7 +37,7 @@ SteeringControllerInputs Engaged(double target, double measured) {
 TEST(SteeringControllerTest, ProportionalTermScalesErrorSoThat250MeansFiftyDegPerSecond) {
   SteeringController c(POnly());
   const auto out = c.Step(Engaged(1.0, 0.0), kDt);
-  EXPECT_NEAR(out.setpoint, 5.0 * POnly().kp_per_s * 1.0, kTol);
+  EXPECT_NEAR(out.setpoint, 5.0 * POnly().kp_per_s * 1.0, test::kClosedFormTol);
 }
 
 TEST(SteeringControllerTest, DeadBandTransformLeavesTheDeadZoneAtOnce) {
@@ -35,9 +47,9 @@ TEST(SteeringControllerTest, DeadBandTransformLeavesTheDeadZoneAtOnce) {
   const auto out = c.Step(Engaged(0.5, 0.0), kDt);
   const double x = 5.0 * p.kp_per_s * 0.5;
   const double b = 0.0408 / 5.0;  // docs/system.md rounds this to 0.0082
-  EXPECT_NEAR(out.setpoint, 32.569 * std::exp(b * x), 1e-6);
+  EXPECT_NEAR(out.setpoint, 32.569 * std::exp(b * x), kTransformSetpointTol);
   SteeringController d(p);
-  EXPECT_NEAR(d.Step(Engaged(-0.5, 0.0), kDt).setpoint, -32.569 * std::exp(b * x), 1e-6);
+  EXPECT_NEAR(d.Step(Engaged(-0.5, 0.0), kDt).setpoint, -32.569 * std::exp(b * x), kTransformSetpointTol);
 }
 
 TEST(SteeringControllerTest, DeadTimeFeedforwardIsTauTimesTargetRate) {
@@ -48,13 +60,11 @@ TEST(SteeringControllerTest, DeadTimeFeedforwardIsTauTimesTargetRate) {
   SteeringController c(p);
   c.Step(Engaged(0.0, 0.0), kDt);
   const auto out = c.Step(Engaged(0.1, 0.1), kDt);  // 10 deg/s, no error
-  EXPECT_NEAR(out.sp_dead_time, 5.0 * p.kp_per_s * 0.1 * 10.0, 1e-9);
+  EXPECT_NEAR(out.sp_dead_time, 5.0 * p.kp_per_s * 0.1 * 10.0, test::kClosedFormTol);
 }
 
 TEST(SteeringControllerTest, StaticFrictionImpulseFiresOnceOnReversalForItsDuration) {
-  auto p = POnly();
-  p.static_friction = true;
-  p.target_rate_filter_s = 0.0;
+  const auto p = StaticFrictionOnly();
   SteeringController c(p);
   double target = 0.0;
   int impulse_steps = 0;
@@ -74,9 +84,7 @@ TEST(SteeringControllerTest, StaticFrictionImpulseFiresOnceOnReversalForItsDurat
 }
 
 TEST(SteeringControllerTest, NoImpulseWhileTheErrorIsBelowTheThreshold) {
-  auto p = POnly();
-  p.static_friction = true;
-  p.target_rate_filter_s = 0.0;
+  const auto p = StaticFrictionOnly();
   SteeringController c(p);
   double target = 0.0;
   for (int i = 0; i < 50; ++i) {
@@ -112,7 +120,7 @@ TEST(SteeringControllerTest, LowPassFilterSmoothsTheMeasuredAngle) {
   c.Step(Engaged(0.0, 0.0), kDt);
   const auto out = c.Step(Engaged(0.0, 1.0), kDt);  // a 1 deg jump in the measurement
   const double alpha = kDt / (kDt + 1.0 / (2.0 * 3.14159265358979 * p.low_pass_cutoff_hz));
-  EXPECT_NEAR(out.error_deg, -alpha, 1e-9);
+  EXPECT_NEAR(out.error_deg, -alpha, test::kClosedFormTol);
 }
 
 TEST(SteeringControllerTest, TargetPrefilterSmoothsTheTargetNotTheMeasurement) {
@@ -122,15 +130,15 @@ TEST(SteeringControllerTest, TargetPrefilterSmoothsTheTargetNotTheMeasurement) {
   c.Step(Engaged(0.0, 0.0), kDt);
   const double alpha = kDt / (kDt + 1.0 / (2.0 * 3.14159265358979 * p.low_pass_cutoff_hz));
   const auto target_jump = c.Step(Engaged(1.0, 0.0), kDt);  // a 1 deg jump in the target
-  EXPECT_NEAR(target_jump.error_deg, alpha, 1e-9);
+  EXPECT_NEAR(target_jump.error_deg, alpha, test::kClosedFormTol);
   const auto measured_jump = c.Step(Engaged(1.0, 1.0), kDt);  // the measurement is not filtered
-  EXPECT_NEAR(measured_jump.error_deg, alpha + (1.0 - alpha) * alpha - 1.0, 1e-9);
+  EXPECT_NEAR(measured_jump.error_deg, alpha + (1.0 - alpha) * alpha - 1.0, test::kClosedFormTol);
 }
 
 TEST(SteeringControllerTest, LowPassIsOffByDefault) {
   SteeringController c(POnly());
   c.Step(Engaged(0.0, 0.0), kDt);
-  EXPECT_NEAR(c.Step(Engaged(1.0, 0.0), kDt).error_deg, 1.0, 1e-12);
+  EXPECT_NEAR(c.Step(Engaged(1.0, 0.0), kDt).error_deg, 1.0, test::kRoundOffTol);
 }
 
 }  // namespace

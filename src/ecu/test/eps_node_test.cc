@@ -36,16 +36,23 @@ struct Rig {
   TimeNs now = 0;
 };
 
+// Targets of `deg` (on) every 10 ms from t = 0: the node holds the motor released until the
+// first one is `latency` old, 5 ms before that it is not engaged, 5 ms after it is and pulls
+// towards the target (a positive target: positive torque, left).
+void ExpectEngagesOnlyAfter(Rig& r, TimeNs latency, double deg) {
+  r.RunTo(latency - 5 * kNsPerMs, deg, true);
+  EXPECT_FALSE(r.eps.engaged());
+  EXPECT_EQ(r.eps.motor_torque_nm(), 0.0);
+  r.RunTo(latency + 5 * kNsPerMs, deg, true);
+  EXPECT_TRUE(r.eps.engaged());
+  EXPECT_GT(r.eps.motor_torque_nm(), 0.0);
+}
+
 TEST(EpsNodeTest, ActsOnATargetOnlyAfterItsLatency) {
   EpsNodeConfig c;
   c.latency_ns = 150 * kNsPerMs;
   Rig r(c);
-  r.RunTo(140 * kNsPerMs, 5.0, true);
-  EXPECT_FALSE(r.eps.engaged());
-  EXPECT_EQ(r.eps.motor_torque_nm(), 0.0);
-  r.RunTo(160 * kNsPerMs, 5.0, true);
-  EXPECT_TRUE(r.eps.engaged());
-  EXPECT_GT(r.eps.motor_torque_nm(), 0.0);  // towards +5 deg (left)
+  ExpectEngagesOnlyAfter(r, c.latency_ns, 5.0);
   EXPECT_DOUBLE_EQ(r.eps.last_outputs().column_reference_deg, 5.0 * c.controller.column_per_wheel_deg);
 }
 
@@ -92,10 +99,7 @@ TEST(EpsNodeTest, TheLongestLatencyAtTheTenMillisecondScheduleFitsItsBuffer) {
   EpsNodeConfig c;
   c.latency_ns = 1000 * kNsPerMs;
   Rig r(c);
-  r.RunTo(995 * kNsPerMs, 2.0, true);
-  EXPECT_FALSE(r.eps.engaged());
-  r.RunTo(1005 * kNsPerMs, 2.0, true);
-  EXPECT_TRUE(r.eps.engaged());
+  ExpectEngagesOnlyAfter(r, c.latency_ns, 2.0);
 }
 
 TEST(EpsNodeTest, RejectsALatencyOutOfRangeNamingTheKey) {

@@ -192,6 +192,19 @@ ErrorSummary Summarise(const std::vector<double>& de, const std::vector<double>&
   return s;
 }
 
+/// The position error of every 129025 frame the rig heard against `truth_at(sent)`, the antenna
+/// where it really was in the tick the frame was sent.
+ErrorSummary PositionErrors(const GnssRig& rig, const std::function<vehicle::Enu(TimeNs)>& truth_at) {
+  std::vector<double> de, dn;
+  for (const auto& h : rig.Of(can::kGnssPositionPgn)) {
+    const auto p = rig.PositionOf(h.frame);
+    const auto truth = truth_at(SentAt(h.ts));
+    de.push_back(p.east_m - truth.east_m);
+    dn.push_back(p.north_m - truth.north_m);
+  }
+  return Summarise(de, dn);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Network behaviour
 
@@ -328,13 +341,7 @@ TEST(GnssNodeTest, StandingStillThePositionMatchesTheTruthWithinRtkNoise) {
   const vehicle::Enu truth{37.25, -18.5, kAntennaUpM};
   GnssRig rig{GnssNodeConfig{}};
   rig.RunUntil(10 * kNsPerS, StandingAt(truth));
-  std::vector<double> de, dn;
-  for (const auto& h : rig.Of(can::kGnssPositionPgn)) {
-    const auto p = rig.PositionOf(h.frame);
-    de.push_back(p.east_m - truth.east_m);
-    dn.push_back(p.north_m - truth.north_m);
-  }
-  const auto s = Summarise(de, dn);
+  const auto s = PositionErrors(rig, [&](TimeNs) { return truth; });
   ASSERT_GE(s.n, 95);
   EXPECT_LT(s.max_m, kRtkMaxErrorM);
   EXPECT_LT(s.rms_m, kRtkRmsErrorM);
@@ -353,13 +360,7 @@ TEST(GnssNodeTest, WithoutRtkThePositionScattersLikeAFloatSolution) {
   c.gnss.float_correlation_s = 1e-3;  // a white float error, so 20 s show its whole spread
   GnssRig rig{c};
   rig.RunUntil(20 * kNsPerS, StandingAt(truth, 0.0, /*rtk=*/false));
-  std::vector<double> de, dn;
-  for (const auto& h : rig.Of(can::kGnssPositionPgn)) {
-    const auto p = rig.PositionOf(h.frame);
-    de.push_back(p.east_m - truth.east_m);
-    dn.push_back(p.north_m - truth.north_m);
-  }
-  const auto s = Summarise(de, dn);
+  const auto s = PositionErrors(rig, [&](TimeNs) { return truth; });
   ASSERT_GE(s.n, 195);
   EXPECT_NEAR(s.std_east_m, kFloatStdM, kFloatStdToleranceM);
   EXPECT_NEAR(s.std_north_m, kFloatStdM, kFloatStdToleranceM);
@@ -381,13 +382,7 @@ TEST(GnssNodeTest, TheFloatErrorIsASlowOffsetOfFloatSize) {
     c.gnss.seed = static_cast<unsigned>(seed);
     GnssRig rig{c};
     rig.RunUntil(3 * kNsPerS, StandingAt(truth, 0.0, /*rtk=*/false));
-    std::vector<double> de, dn;
-    for (const auto& h : rig.Of(can::kGnssPositionPgn)) {
-      const auto p = rig.PositionOf(h.frame);
-      de.push_back(p.east_m - truth.east_m);
-      dn.push_back(p.north_m - truth.north_m);
-    }
-    const auto s = Summarise(de, dn);
+    const auto s = PositionErrors(rig, [&](TimeNs) { return truth; });
     ASSERT_GE(s.n, 25);
     EXPECT_LT(s.std_east_m, 0.1) << "seed " << seed << ": a slow offset, not white noise";
     EXPECT_LT(s.std_north_m, 0.1) << "seed " << seed;
@@ -413,14 +408,7 @@ TEST(GnssNodeTest, DeadReckoningCarriesTheFixToThePublicationInstant) {
   constexpr double kSpeedMps = 2.0;
   GnssRig rig{GnssNodeConfig{}};
   rig.RunUntil(10 * kNsPerS, DrivingEast(kSpeedMps));
-  std::vector<double> de, dn;
-  for (const auto& h : rig.Of(can::kGnssPositionPgn)) {
-    const auto p = rig.PositionOf(h.frame);
-    const auto truth = EastboundAntenna(kSpeedMps, SentAt(h.ts));
-    de.push_back(p.east_m - truth.east_m);
-    dn.push_back(p.north_m - truth.north_m);
-  }
-  const auto s = Summarise(de, dn);
+  const auto s = PositionErrors(rig, [](TimeNs t) { return EastboundAntenna(kSpeedMps, t); });
   ASSERT_GE(s.n, 95);
   EXPECT_LT(s.max_m, kRtkMaxErrorM);
   EXPECT_LT(s.rms_m, kRtkRmsErrorM);
@@ -459,14 +447,7 @@ TEST(GnssNodeTest, DeadReckoningCoversTheLongestLatencyTheHistoryAllows) {
   c.gnss.latency_s = 0.7;  // latency + period = 0.9 s, just inside the 1.024 s history x 0.9
   GnssRig rig{c};
   rig.RunUntil(10 * kNsPerS, DrivingEast(kSpeedMps));
-  std::vector<double> de, dn;
-  for (const auto& h : rig.Of(can::kGnssPositionPgn)) {
-    const auto p = rig.PositionOf(h.frame);
-    const auto truth = EastboundAntenna(kSpeedMps, SentAt(h.ts));
-    de.push_back(p.east_m - truth.east_m);
-    dn.push_back(p.north_m - truth.north_m);
-  }
-  const auto s = Summarise(de, dn);
+  const auto s = PositionErrors(rig, [](TimeNs t) { return EastboundAntenna(kSpeedMps, t); });
   ASSERT_GE(s.n, 85);
   EXPECT_LT(s.max_m, kRtkMaxErrorM);
   EXPECT_NEAR(s.mean_east_m, 0.0, kMeanErrorM);
@@ -490,14 +471,7 @@ TEST(GnssNodeTest, DeadReckoningFollowsATurnWithTheInsHeading) {
   };
   GnssRig rig{GnssNodeConfig{}};
   rig.RunUntil(10 * kNsPerS, truth);
-  std::vector<double> de, dn;
-  for (const auto& h : rig.Of(can::kGnssPositionPgn)) {
-    const auto p = rig.PositionOf(h.frame);
-    const auto t = antenna(SentAt(h.ts));
-    de.push_back(p.east_m - t.east_m);
-    dn.push_back(p.north_m - t.north_m);
-  }
-  const auto s = Summarise(de, dn);
+  const auto s = PositionErrors(rig, antenna);
   ASSERT_GE(s.n, 95);
   EXPECT_LT(s.max_m, kRtkMaxErrorM);
   EXPECT_LT(s.rms_m, kRtkRmsErrorM);

@@ -47,6 +47,15 @@ class SteeringEcuFixture : public ::testing::Test {
     return p;
   }
 
+  // The VT repeats its switch state every 100 ms: `times` repetitions of `frame`, each followed
+  // by 100 ms of target and wheel angle.
+  void RepeatVtSwitch(const can::Frame& frame, int times) {
+    for (int i = 0; i < times; ++i) {
+      tester1_.Send(frame, now_);
+      Run(100, true, true);
+    }
+  }
+
   // Runs `ms` milliseconds; the testers send target / wheel angle every 10 ms while enabled.
   void Run(int ms, bool send_target, bool send_angle, double target = 2.0, double angle = 0.0,
            bool on = true) {
@@ -176,24 +185,15 @@ const can::Name kVtName{.identity_number = 0x38, .manufacturer_code = 0x7FA, .fu
 
 TEST_F(SteeringEcuFixture, TheVtSwitchesAutoSteerWithAGuidanceSystemCommand) {
   tester1_.Send(can::Encode(can::AddressClaimed{kVtName}, kVtAddress), now_);
-  for (int i = 0; i < 4; ++i) {  // the VT repeats its state every 100 ms
-    tester1_.Send(VtSwitch(false), now_);
-    Run(100, true, true);
-  }
+  RepeatVtSwitch(VtSwitch(false), 4);
   EXPECT_EQ(ecu_.status().state, EcuState::kStandby);
-  for (int i = 0; i < 4; ++i) {
-    tester1_.Send(VtSwitch(true), now_);
-    Run(100, true, true);
-  }
+  RepeatVtSwitch(VtSwitch(true), 4);
   EXPECT_EQ(ecu_.status().state, EcuState::kActive);
 }
 
 TEST_F(SteeringEcuFixture, AVtThatStopsRepeatingItsSwitchFaultsAndBlocksWithinTheVtTimeout) {
   tester1_.Send(can::Encode(can::AddressClaimed{kVtName}, kVtAddress), now_);
-  for (int i = 0; i < 5; ++i) {
-    tester1_.Send(VtSwitch(true), now_);
-    Run(100, true, true);
-  }
+  RepeatVtSwitch(VtSwitch(true), 5);
   ASSERT_EQ(ecu_.status().state, EcuState::kActive);
   // The last switch frame went out 100 ms ago; the VT is gone now.
   Run(SteeringEcuConfig{}.vt_timeout_ns / kNsPerMs - 100 - 2, true, true);
@@ -205,10 +205,7 @@ TEST_F(SteeringEcuFixture, AVtThatStopsRepeatingItsSwitchFaultsAndBlocksWithinTh
   tester1_.Send(VtSwitch(false), now_);  // the operator: off, then on
   Run(100, true, true);
   EXPECT_EQ(ecu_.status().state, EcuState::kStandby);
-  for (int i = 0; i < 3; ++i) {
-    tester1_.Send(VtSwitch(true), now_);
-    Run(100, true, true);
-  }
+  RepeatVtSwitch(VtSwitch(true), 3);
   EXPECT_EQ(ecu_.status().state, EcuState::kActive);
 }
 

@@ -28,6 +28,17 @@
 namespace ehsteer::experiments {
 namespace {
 
+/// the calibration in process against the offline identification of the same valve: 2 % (the node sees the bus, the PVED-CC and the 10 ms command grid)
+constexpr double kSameRuleRelTol = 0.02;
+/// tau_DT by the same rule in process and offline: 3 control periods (the node's loop runs on the bus, the ECU's on its own target frames)
+constexpr double kDeadTimeTolS = 0.03;
+/// a value written to the calibration TOML and read back: the digits the TOML keeps
+constexpr double kTomlRelTol = 1e-4;
+/// tau_DT written to the TOML and read back, s
+constexpr double kTomlTauTolS = 1e-5;
+/// the static-friction impulse written to the TOML and read back
+constexpr double kTomlImpulseTol = 1e-6;
+
 Scenario HilSine() {
   return LoadScenario(std::string(EHSTEER_SOURCE_DIR) + "/scenarios/thesis/hil-sine-p-dt-db-sf.toml");
 }
@@ -54,21 +65,21 @@ TEST(CalibrateOnTwin, CompletesAndFindsTheTwinsOwnParameters) {
   // Transform: within 2 % of the open-loop identification (both are the thesis's rule; this
   // one sees the bus, the PVED-CC node and the 10 ms command grid).
   const auto ref = IdentifyValve(sc.sim, sc.sim.pump_flow_lpm);
-  EXPECT_NEAR(r.fit.a, ref.fit.a, 0.02 * ref.fit.a);
-  EXPECT_NEAR(r.fit.b_per_deg_s, ref.fit.b_per_deg_s, 0.02 * ref.fit.b_per_deg_s);
+  EXPECT_NEAR(r.fit.a, ref.fit.a, kSameRuleRelTol * ref.fit.a);
+  EXPECT_NEAR(r.fit.b_per_deg_s, ref.fit.b_per_deg_s, kSameRuleRelTol * ref.fit.b_per_deg_s);
   EXPECT_GT(r.fit.r2, 0.99);
   // Both directions: the twin's double-rod cylinder and metering are symmetric, so the left and
   // right gains must agree within 2 % (an asymmetric valve would show here).
-  EXPECT_NEAR(r.left.fit.b_per_deg_s, r.right.fit.b_per_deg_s, 0.02 * r.left.fit.b_per_deg_s);
+  EXPECT_NEAR(r.left.fit.b_per_deg_s, r.right.fit.b_per_deg_s, kSameRuleRelTol * r.left.fit.b_per_deg_s);
   ASSERT_TRUE(ref.points.back().rate_deg_s.has_value());
-  EXPECT_NEAR(r.max_rate_deg_s, *ref.points.back().rate_deg_s, 0.02 * *ref.points.back().rate_deg_s);
+  EXPECT_NEAR(r.max_rate_deg_s, *ref.points.back().rate_deg_s, kSameRuleRelTol * *ref.points.back().rate_deg_s);
   // Dead time: the same rule in process, on the calibrated transform, within 0.03 s (3 control
   // periods: the node's loop runs on the bus, the ECU's on its own target frames).
   ASSERT_TRUE(r.tau_dt_s.has_value());
   sim::SimConfig c = sc.sim;
   c.ecu.controller = CalibratedController(r);
   const double tau = IdentifyDeadTime(c, DeadTimeMethod::kSineLag);
-  EXPECT_NEAR(*r.tau_dt_s, tau, 0.03);
+  EXPECT_NEAR(*r.tau_dt_s, tau, kDeadTimeTolS);
 }
 
 TEST(CalibrateOnTwin, ConfigTomlLoadsAsAScenarioWithTheIdentifiedValues) {
@@ -77,11 +88,11 @@ TEST(CalibrateOnTwin, ConfigTomlLoadsAsAScenarioWithTheIdentifiedValues) {
   const Scenario s = ParseScenario(ControllerConfigToml(r, "test"), "calibration.toml");
   EXPECT_TRUE(s.tau_dt_given);
   const auto& k = s.sim.ecu.controller;
-  EXPECT_NEAR(k.transform_a, r.fit.a, 1e-4 * r.fit.a);
-  EXPECT_NEAR(k.transform_b_per_deg_s, r.fit.b_per_deg_s, 1e-4 * r.fit.b_per_deg_s);
-  EXPECT_NEAR(k.tau_dt_s, *r.tau_dt_s, 1e-5);
-  EXPECT_NEAR(k.sf_impulse, r.sf_impulse, 1e-6);
-  EXPECT_NEAR(k.max_rate_deg_s, r.max_rate_deg_s, 1e-4 * r.max_rate_deg_s);
+  EXPECT_NEAR(k.transform_a, r.fit.a, kTomlRelTol * r.fit.a);
+  EXPECT_NEAR(k.transform_b_per_deg_s, r.fit.b_per_deg_s, kTomlRelTol * r.fit.b_per_deg_s);
+  EXPECT_NEAR(k.tau_dt_s, *r.tau_dt_s, kTomlTauTolS);
+  EXPECT_NEAR(k.sf_impulse, r.sf_impulse, kTomlImpulseTol);
+  EXPECT_NEAR(k.max_rate_deg_s, r.max_rate_deg_s, kTomlRelTol * r.max_rate_deg_s);
 }
 
 // A regression guard, not evidence of optimality: on this twin the calibrated controller must

@@ -24,6 +24,31 @@
 namespace ehsteer::experiments {
 namespace {
 
+/// EPS step, first motion 0.42 s: issue 2's bound, about a quarter of the figure
+constexpr double kEpsFirstMotionTolS = 0.1;
+/// EPS step, settling 1.5 s: issue 2's bound
+constexpr double kEpsSettleTolS = 0.3;
+/// EPS step, steady-state error 10 %: issue 2's bound
+constexpr double kEpsSteadyErrorTolPct = 4.0;
+/// EHPV step, first motion 0.2 s: issue 2's bound
+constexpr double kEhpvFirstMotionTolS = 0.07;
+/// EHPV step, settling 0.7 s: issue 2's bound
+constexpr double kEhpvSettleTolS = 0.15;
+/// a time read from the thesis's plots (stalls after a reversal, the sine's lag)
+constexpr double kPlotReadingTolS = 0.1;
+/// the orifice sized for a peak load gives that load back: the inverse is solved, not exact
+constexpr double kOrificeInverseRelTol = 1e-6;
+/// the scatter of the thesis's own 19.3 L/min fit about its data (R2 = 0.9903): 10 % ...
+constexpr double kThesisFitScatterRel = 0.1;
+/// ... plus 0.5 deg/s
+constexpr double kThesisFitScatterDegS = 0.5;
+/// the twin's refitted a and b against the thesis's 32.569 and 0.0408
+constexpr double kRefitRelTol = 0.05;
+/// "the 14.5 and 19.3 curves are close": 5 % ...
+constexpr double kCloseCurveRel = 0.05;
+/// ... plus 0.2 deg/s of the 19.3 L/min rate
+constexpr double kCloseCurveDegS = 0.2;
+
 nlohmann::json MetricsOf(const std::string& name) {
   Scenario s = LoadScenario(std::string(EHSTEER_SOURCE_DIR) + "/scenarios/thesis/" + name + ".toml");
   RunOptions ro;
@@ -39,16 +64,16 @@ nlohmann::json MetricsOf(const std::string& name) {
 // (docs/plant.md, Calibration). Bounds: issue 2's, about a quarter of each figure.
 TEST(CalibrationFitGuard, EpsStepKeepsTheFirstMotionSettlingAndErrorItWasFittedTo) {
   const auto m = MetricsOf("step-eps");
-  EXPECT_NEAR(m["first_motion_s"].get<double>(), 0.42, 0.1);
-  EXPECT_NEAR(m["settle_s"].get<double>(), 1.5, 0.3);
-  EXPECT_NEAR(m["steady_state_error_pct"].get<double>(), 10.0, 4.0);
+  EXPECT_NEAR(m["first_motion_s"].get<double>(), 0.42, kEpsFirstMotionTolS);
+  EXPECT_NEAR(m["settle_s"].get<double>(), 1.5, kEpsSettleTolS);
+  EXPECT_NEAR(m["steady_state_error_pct"].get<double>(), 10.0, kEpsSteadyErrorTolPct);
 }
 
 // Fitted: ehpv.reaction_delay_s (first motion) and controller.kp_per_s (settling).
 TEST(CalibrationFitGuard, EhpvStepKeepsTheFirstMotionAndSettlingItWasFittedTo) {
   const auto m = MetricsOf("step-ehpv");
-  EXPECT_NEAR(m["first_motion_s"].get<double>(), 0.2, 0.07);
-  EXPECT_NEAR(m["settle_s"].get<double>(), 0.7, 0.15);
+  EXPECT_NEAR(m["first_motion_s"].get<double>(), 0.2, kEhpvFirstMotionTolS);
+  EXPECT_NEAR(m["settle_s"].get<double>(), 0.7, kEhpvSettleTolS);
 }
 
 // Fitted: oil.bulk_modulus_pa with cylinder.dead_volume_m3 (the compliance that stalls the
@@ -58,8 +83,8 @@ TEST(CalibrationFitGuard, HilSineStallsStayAtTheFiguresTheComplianceWasFittedTo)
   const auto sf = MetricsOf("hil-sine-p-dt-db-sf");
   const double stall_db = db["mean_stall_after_reversal_s"].get<double>();
   const double stall_sf = sf["mean_stall_after_reversal_s"].get<double>();
-  EXPECT_NEAR(stall_db, 0.35, 0.1);
-  EXPECT_NEAR(stall_sf, 0.2, 0.1);
+  EXPECT_NEAR(stall_db, 0.35, kPlotReadingTolS);
+  EXPECT_NEAR(stall_sf, 0.2, kPlotReadingTolS);
   EXPECT_LT(stall_sf, stall_db);
 }
 
@@ -73,7 +98,7 @@ TEST(CalibrationFitGuard, HilOrificeIsSizedFromTheSinesPeakPistonSpeed) {
     const double area_m2 = ResolveLoadOrifice(s) * 1e-6;
     const double k = plant::HilLoadCoefficient(s.sim.plant.hil_load, s.sim.plant.oil.density_kg_m3, area_m2);
     const double v_peak = s.sim.target.PeakRateDegS() / plant::AngleRateDegPerM(s.sim.plant.geometry, 0.0);
-    EXPECT_NEAR(k * v_peak * v_peak, peak, 1e-6 * peak);
+    EXPECT_NEAR(k * v_peak * v_peak, peak, kOrificeInverseRelTol * peak);
   }
 }
 
@@ -89,10 +114,10 @@ TEST(CalibrationFitGuard, TheValveAt19LpmStaysOnTheThesisFitItsMeteringWasDerive
   for (const auto& p : v19.points) {
     ASSERT_TRUE(p.rate_deg_s) << "set-point " << p.setpoint;
     const double fit = std::log(p.setpoint / 32.569) / 0.0408;
-    EXPECT_NEAR(*p.rate_deg_s, fit, 0.1 * fit + 0.5) << "set-point " << p.setpoint;
+    EXPECT_NEAR(*p.rate_deg_s, fit, kThesisFitScatterRel * fit + kThesisFitScatterDegS) << "set-point " << p.setpoint;
   }
-  EXPECT_NEAR(v19.fit.a, 32.569, 0.05 * 32.569);
-  EXPECT_NEAR(v19.fit.b_per_deg_s, 0.0408, 0.05 * 0.0408);
+  EXPECT_NEAR(v19.fit.a, 32.569, kRefitRelTol * 32.569);
+  EXPECT_NEAR(v19.fit.b_per_deg_s, 0.0408, kRefitRelTol * 0.0408);
   EXPECT_GT(v19.fit.r2, 0.9903);
 }
 
@@ -105,7 +130,7 @@ TEST(CalibrationPrediction, TheValveAt14LpmRunsCloseToThe19LpmCurve) {
   ASSERT_EQ(v14.points.size(), v19.points.size());
   for (std::size_t i = 0; i < v19.points.size(); ++i) {
     ASSERT_TRUE(v14.points[i].rate_deg_s && v19.points[i].rate_deg_s) << v19.points[i].setpoint;
-    EXPECT_NEAR(*v14.points[i].rate_deg_s, *v19.points[i].rate_deg_s, 0.05 * *v19.points[i].rate_deg_s + 0.2)
+    EXPECT_NEAR(*v14.points[i].rate_deg_s, *v19.points[i].rate_deg_s, kCloseCurveRel * *v19.points[i].rate_deg_s + kCloseCurveDegS)
         << "set-point " << v19.points[i].setpoint;
   }
 }
@@ -125,7 +150,7 @@ TEST(CalibrationPrediction, TheValveAt9LpmIsFarBelowThe19LpmCurve) {
 // by about 0.5 s". Bound 0.1 s, the stalls' reading accuracy above.
 TEST(CalibrationPrediction, WithThePAloneTheHilSineLagsTheTargetByAboutHalfASecond) {
   const auto m = MetricsOf("hil-sine-p");
-  EXPECT_NEAR(m["lag_s"].get<double>(), 0.5, 0.1);
+  EXPECT_NEAR(m["lag_s"].get<double>(), 0.5, kPlotReadingTolS);
 }
 
 }  // namespace

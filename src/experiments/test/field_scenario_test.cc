@@ -13,11 +13,17 @@
 #include <gtest/gtest.h>
 
 #include "common/error.h"
+#include "common/test/tolerances.h"
 #include "experiments/runner.h"
 #include "experiments/scenario.h"
 
 namespace ehsteer::experiments {
 namespace {
+
+/// one path from a polyline and from a CSV file: the decimal text of the coordinates
+constexpr double kSamePathTolM = 1e-6;
+/// the distance driven on the 20 m path: the run ends within a control step or two of the end
+constexpr double kDrivenDistanceTolM = 0.5;
 
 namespace fs = std::filesystem;
 
@@ -122,9 +128,9 @@ TEST(FieldScenarioTest, TheExampleFieldScenariosParse) {
   ApplySetting(csv, "path.file=" + dir + "paths/headland.csv");
   const auto a = sim::BuildPath(poly.sim.field);
   const auto b = sim::BuildPath(csv.sim.field);
-  EXPECT_NEAR(a.length_m(), b.length_m(), 1e-6);
-  EXPECT_NEAR(a.End().x_m, b.End().x_m, 1e-6);
-  EXPECT_NEAR(a.End().y_m, b.End().y_m, 1e-6);
+  EXPECT_NEAR(a.length_m(), b.length_m(), kSamePathTolM);
+  EXPECT_NEAR(a.End().x_m, b.End().x_m, kSamePathTolM);
+  EXPECT_NEAR(a.End().y_m, b.End().y_m, kSamePathTolM);
   EXPECT_GT(a.length_m(), 100.0);
   EXPECT_LT(a.length_m(), 110.0);
 
@@ -167,7 +173,7 @@ kind = "file"
 file = "paths/line.csv"
 )", origin);
   EXPECT_EQ(fs::path(s.sim.field.path.file), dir.path() / "paths" / "line.csv");
-  EXPECT_NEAR(sim::BuildPath(s.sim.field).length_m(), 12.0, 1e-9);
+  EXPECT_NEAR(sim::BuildPath(s.sim.field).length_m(), 12.0, test::kClosedFormTol);
 
   // An absolute name is kept as it is.
   const std::string absolute = (dir.path() / "paths" / "line.csv").string();
@@ -308,8 +314,8 @@ TEST(FieldRunTest, ShortTest2WithThreeRepetitions) {
     const double sd = std::sqrt(ss / static_cast<double>(v.size() - 1));
     ASSERT_TRUE(mean.is_number());
     ASSERT_TRUE(spread[key].is_number());
-    EXPECT_NEAR(mean.get<double>(), mu, 1e-12);
-    EXPECT_NEAR(spread[key].get<double>(), sd, 1e-12);
+    EXPECT_NEAR(mean.get<double>(), mu, test::kRoundOffTol);
+    EXPECT_NEAR(spread[key].get<double>(), sd, test::kRoundOffTol);
   }
   // The seeds moved, so the repetitions differ.
   EXPECT_NE(reps[0]["metrics"]["rms_tracking_error_straight_m"], reps[1]["metrics"]["rms_tracking_error_straight_m"]);
@@ -335,7 +341,7 @@ TEST(FieldRunTest, ShortTest2WithThreeRepetitions) {
 
   ASSERT_TRUE(doc["run"]["path_completed"].is_boolean());
   EXPECT_TRUE(doc["run"]["path_completed"].get<bool>());
-  EXPECT_NEAR(doc["run"]["distance_m"].get<double>(), 20.0, 0.5);
+  EXPECT_NEAR(doc["run"]["distance_m"].get<double>(), 20.0, kDrivenDistanceTolM);
   EXPECT_LT(doc["run"]["simulated_s"].get<double>(), 20.0) << "the run ends at the path's end";
   EXPECT_EQ(doc["config"]["repetitions"], 3);
   EXPECT_EQ(doc["config"]["field"]["tracker_law"], "chained_form");

@@ -14,6 +14,9 @@
 namespace ehsteer::guidance {
 namespace {
 
+/// the steering of the linearised law at errors of 1e-4: the nonlinear terms are of order 1e-12
+constexpr double kSmallErrorLawTolRad = 1e-10;
+
 using testing::BicycleState;
 using testing::BicycleStep;
 
@@ -76,7 +79,7 @@ TEST(ChainedFormTest, LinearisesToPdOnYAndHeadingOnAStraight) {
   const double y = 1e-4;
   const double th = -2e-4;
   const double expected = p.wheelbase_m * (-p.kd_per_m * th - p.kp_per_m2 * y);
-  EXPECT_NEAR(tracker.Step({y, th, 0.0, 0.0}).steer_rad, expected, 1e-10);
+  EXPECT_NEAR(tracker.Step({y, th, 0.0, 0.0}).steer_rad, expected, kSmallErrorLawTolRad);
 }
 
 TEST(ChainedFormTest, OnThePathItSteersTheArcsAckermannAngle) {

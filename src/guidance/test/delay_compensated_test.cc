@@ -10,17 +10,20 @@
 
 #include "common/error.h"
 #include "common/test/counting_allocator.h"
+#include "common/test/tolerances.h"
 #include "guidance/path.h"
 #include "guidance/test/bicycle_sim.h"
 
 namespace ehsteer::guidance {
 namespace {
 
+/// the crab angle from a window of chords on an arc
+constexpr double kCrabTolRad = 1e-3;
+
 using testing::BicycleState;
 using testing::BicycleStep;
 
 constexpr double kL = 2.2;
-constexpr double kTol = 1e-9;
 
 Path Line(double length_m) {
   Path p;
@@ -34,9 +37,9 @@ TEST(DelayCompensatedTest, ArcStepIsTheExactBicycleForAHeldSteer) {
     BicycleState s{p0.x_m, p0.y_m, p0.yaw_rad};
     for (int i = 0; i < 1000; ++i) s = BicycleStep(s, 2.0, steer, kL, 1e-3);  // 2 m
     const Pose2 q = ArcStep(p0, steer, kL, 2.0);
-    EXPECT_NEAR(q.x_m, s.x_m, 1e-9) << steer;
-    EXPECT_NEAR(q.y_m, s.y_m, 1e-9) << steer;
-    EXPECT_NEAR(q.yaw_rad, s.yaw_rad, 1e-12) << steer;
+    EXPECT_NEAR(q.x_m, s.x_m, test::kClosedFormTol) << steer;
+    EXPECT_NEAR(q.y_m, s.y_m, test::kClosedFormTol) << steer;
+    EXPECT_NEAR(q.yaw_rad, s.yaw_rad, test::kRoundOffTol) << steer;
   }
 }
 
@@ -64,8 +67,8 @@ TEST(DelayCompensatedTest, PredictionFollowsTheCommandsSentOverTheHorizon) {
   EXPECT_EQ(PredictPose(now, 2.0, kL, h, 10.0, 0.0).x_m, 0.0);  // no horizon: unchanged
   // Nothing sent: straight ahead v tau.
   Pose2 p = PredictPose(now, 2.0, kL, h, 10.0, 0.5);
-  EXPECT_NEAR(p.x_m, 1.0, kTol);
-  EXPECT_NEAR(p.y_m, 0.0, kTol);
+  EXPECT_NEAR(p.x_m, 1.0, test::kClosedFormTol);
+  EXPECT_NEAR(p.y_m, 0.0, test::kClosedFormTol);
   // 0.1 rad sent at 9.7 s, -0.05 rad at 9.9 s; horizon 0.5 s: 0 for 0.2 s, 0.1 for 0.2 s, -0.05 for 0.1 s.
   h.Push(9.0, 0.0);
   h.Push(9.7, 0.1);
@@ -74,13 +77,13 @@ TEST(DelayCompensatedTest, PredictionFollowsTheCommandsSentOverTheHorizon) {
   Pose2 e = ArcStep(now, 0.0, kL, 0.4);
   e = ArcStep(e, 0.1, kL, 0.4);
   e = ArcStep(e, -0.05, kL, 0.2);
-  EXPECT_NEAR(p.x_m, e.x_m, kTol);
-  EXPECT_NEAR(p.y_m, e.y_m, kTol);
-  EXPECT_NEAR(p.yaw_rad, e.yaw_rad, kTol);
+  EXPECT_NEAR(p.x_m, e.x_m, test::kClosedFormTol);
+  EXPECT_NEAR(p.y_m, e.y_m, test::kClosedFormTol);
+  EXPECT_NEAR(p.yaw_rad, e.yaw_rad, test::kClosedFormTol);
   // A command sent before the horizon's start is the one in force at its start.
   p = PredictPose(now, 2.0, kL, h, 10.0, 0.05);
   e = ArcStep(now, -0.05, kL, 0.1);
-  EXPECT_NEAR(p.y_m, e.y_m, kTol);
+  EXPECT_NEAR(p.y_m, e.y_m, test::kClosedFormTol);
 }
 
 TEST(DelayCompensatedTest, TheScheduleCapsTheTimeBandwidthAndKeepsTheDamping) {
@@ -91,11 +94,11 @@ TEST(DelayCompensatedTest, TheScheduleCapsTheTimeBandwidthAndKeepsTheDamping) {
   EXPECT_DOUBLE_EQ(g.kp_per_m2, 0.36);  // no schedule
   p.max_bandwidth_rad_per_s = 0.9;
   g = ScheduledGains(p, 1.0);  // w v = 0.6 < 0.9: unchanged
-  EXPECT_NEAR(g.kp_per_m2, 0.36, 1e-12);
-  EXPECT_NEAR(g.kd_per_m, 0.84, 1e-12);
+  EXPECT_NEAR(g.kp_per_m2, 0.36, test::kRoundOffTol);
+  EXPECT_NEAR(g.kd_per_m, 0.84, test::kRoundOffTol);
   g = ScheduledGains(p, -3.0);  // w_eff = 0.3
-  EXPECT_NEAR(std::sqrt(g.kp_per_m2) * 3.0, 0.9, 1e-12);
-  EXPECT_NEAR(g.kd_per_m / (2.0 * std::sqrt(g.kp_per_m2)), 0.7, 1e-12);
+  EXPECT_NEAR(std::sqrt(g.kp_per_m2) * 3.0, 0.9, test::kRoundOffTol);
+  EXPECT_NEAR(g.kd_per_m / (2.0 * std::sqrt(g.kp_per_m2)), 0.7, test::kRoundOffTol);
 }
 
 TEST(DelayCompensatedTest, WithoutHorizonAndScheduleItIsTheChainedForm) {
@@ -112,7 +115,7 @@ TEST(DelayCompensatedTest, WithoutHorizonAndScheduleItIsTheChainedForm) {
     const auto got = dc.Step(path, pose, 1.5, s, s);
     const auto want = cf.Step({proj.lateral_m, proj.heading_error_rad, proj.point.curvature_per_m,
                                proj.point.dcurvature_ds});
-    EXPECT_NEAR(got.out.steer_rad, want.steer_rad, 1e-12) << s;
+    EXPECT_NEAR(got.out.steer_rad, want.steer_rad, test::kRoundOffTol) << s;
   }
 }
 
@@ -189,7 +192,7 @@ TEST(DelayCompensatedTest, TheCrabEstimateIsTheSideSlipOfAnArcTrack) {
       p.yaw_rad += yaw_rate * dt;
     }
     // Each 0.1 s step is a chord at the mid-step course, so the window's chord is exact on the arc.
-    EXPECT_NEAR(est.crab_rad(), beta, 1e-3) << beta;
+    EXPECT_NEAR(est.crab_rad(), beta, kCrabTolRad) << beta;
   }
   // No slip on a weaving track (curvature changing sign): the estimate stays near 0, where the
   // chord of the window against its mean end heading would read the weave as slip.

@@ -19,6 +19,13 @@
 namespace ehsteer::guidance {
 namespace {
 
+/// chords of 0.1 m on R = 5 m are shorter than the arcs by R theta^3 / 24 each (< 1 mm in total)
+constexpr double kChordShorteningTolM = 1e-3;
+/// the origin read back from the file's decimal text, deg (about 1 um)
+constexpr double kOriginTolDeg = 1e-11;
+/// the test field's second corner, 200 m from its first: the geodetic projection
+constexpr double kFieldCornerTolM = 0.01;
+
 using vehicle::Enu;
 using vehicle::Geodetic;
 using vehicle::LocalFrame;
@@ -159,7 +166,7 @@ TEST_F(PathFileTest, WrittenCsvLoadsBackAsALocalPolylineThroughTheSamples) {
   EXPECT_NEAR(v.back().x_m, path.End().x_m, kGeomTolM);
   EXPECT_NEAR(v.back().y_m, path.End().y_m, kGeomTolM);
   // Chords of 0.1 m on R = 5 m are shorter than the arcs by R theta^3 / 24 each (< 1 mm total).
-  EXPECT_NEAR(loaded.path.length_m(), path.length_m(), 1e-3);
+  EXPECT_NEAR(loaded.path.length_m(), path.length_m(), kChordShorteningTolM);
 }
 
 TEST_F(PathFileTest, CsvColumnsAreFoundByNameAndCommentsAndBlankLinesAreSkipped) {
@@ -218,8 +225,8 @@ TEST_F(PathFileTest, GeodeticCsvMatchesLocalFrameAboutTheFirstPointWithinAMillim
   EXPECT_EQ(loaded.format, "csv-geodetic");
   EXPECT_EQ(loaded.points, corners.size());
   ASSERT_TRUE(loaded.origin.has_value());
-  EXPECT_NEAR(loaded.origin->lat_deg, corners[0].lat_deg, 1e-11);
-  EXPECT_NEAR(loaded.origin->lon_deg, corners[0].lon_deg, 1e-11);
+  EXPECT_NEAR(loaded.origin->lat_deg, corners[0].lat_deg, kOriginTolDeg);
+  EXPECT_NEAR(loaded.origin->lon_deg, corners[0].lon_deg, kOriginTolDeg);
   EXPECT_EQ(loaded.origin->height_m, 0.0);
 
   const LocalFrame frame(corners[0].lat_deg, corners[0].lon_deg, 0.0);
@@ -230,7 +237,7 @@ TEST_F(PathFileTest, GeodeticCsvMatchesLocalFrameAboutTheFirstPointWithinAMillim
     EXPECT_NEAR(v[i].x_m, e.east_m, kGeodeticTolM) << i;
     EXPECT_NEAR(v[i].y_m, e.north_m, kGeodeticTolM) << i;
   }
-  EXPECT_NEAR(v[1].x_m, 200.0, 0.01);  // the test field, seen from its own first corner
+  EXPECT_NEAR(v[1].x_m, 200.0, kFieldCornerTolM);  // the test field, seen from its own first corner
 }
 
 TEST_F(PathFileTest, GeodeticCsvUsesTheGivenOrigin) {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "common/error.h"
+#include "common/test/tolerances.h"
 #include "guidance/chained_form.h"
 #include "guidance/path.h"
 #include "guidance/test/bicycle_sim.h"
@@ -66,7 +67,7 @@ TEST(TrackingErrorTest, Test1PathSeparatesStraightAndCurveErrors) {
   std::size_t i = 0;
   for (double s = 0.25; s < path.length_m(); s += 0.5, ++i) {
     const double want = path.At(s).curvature_per_m == 0.0 ? 0.05 : -0.2;
-    EXPECT_NEAR(r.errors_m[i], want, 1e-9) << "s = " << s;
+    EXPECT_NEAR(r.errors_m[i], want, test::kClosedFormTol) << "s = " << s;
   }
 }
 

@@ -9,12 +9,33 @@
 namespace ehsteer::plant {
 namespace {
 
+/// Table 1 gives the annulus area to 0.01 cm^2
+constexpr double kTable1AreaTolCm2 = 0.01;
+/// the pressure of a compressed chamber against beta / V * dV: 1 % (V changes a little while it fills)
+constexpr double kCompressionRelTol = 0.01;
+/// steady velocity against flow / area after 0.3 s: 2 % (the approach is not over to the last bit)
+constexpr double kSteadyVelocityRelTol = 0.02;
+/// friction at 1e-5 m/s against the static friction: the Stribeck curve has not dropped by more
+constexpr double kStribeckSlowTolN = 5.0;
+/// friction at 0.05 m/s against Coulomb plus viscous: the Stribeck term has decayed to below 1 N
+constexpr double kStribeckFastTolN = 1.0;
+/// the quadratic load against k v^2 while the velocity still settles: 5 %
+constexpr double kQuadraticLoadRelTol = 0.05;
+
 constexpr double kDt = 1e-4;
 constexpr double kBeta = 5e8;
 constexpr double kRelief = 140e5;
 
+// A balanced flow `q_m3_s` into chamber A and out of B for `steps` steps (the valve open).
+void PushFlow(Cylinder& c, double q_m3_s, int steps) {
+  CylinderInputs in;
+  in.q_a_m3_s = q_m3_s;
+  in.q_b_m3_s = -q_m3_s;
+  for (int i = 0; i < steps; ++i) c.Step(in, 1.0, kDt);
+}
+
 TEST(CylinderTest, AnnulusAreaMatchesTable1) {
-  EXPECT_NEAR(CylinderParams{}.AnnulusArea() * 1e4, 18.65, 0.01);  // cm^2
+  EXPECT_NEAR(CylinderParams{}.AnnulusArea() * 1e4, 18.65, kTable1AreaTolCm2);  // cm^2
 }
 
 TEST(CylinderTest, PressureRisesWithCompressibilityWhileStuck) {
@@ -26,7 +47,7 @@ TEST(CylinderTest, PressureRisesWithCompressibilityWhileStuck) {
   const double v_a = p.dead_volume_m3 + c.area() * 0.5 * p.stroke_m;
   const double expected = kBeta / v_a * 1e-6 * 0.01;
   EXPECT_TRUE(c.state().stuck);
-  EXPECT_NEAR(c.state().p_a_pa, expected, 0.01 * expected);
+  EXPECT_NEAR(c.state().p_a_pa, expected, kCompressionRelTol * expected);
 }
 
 // F_C = F_pr + f_p (p_A + p_B) (docs/datasheets.md 6): the same pressure difference that breaks the
@@ -88,11 +109,8 @@ TEST(CylinderTest, StaysStuckBelowStaticFrictionAndBreaksAwayAbove) {
 TEST(CylinderTest, SteadyVelocityIsFlowOverArea) {
   CylinderParams p;
   Cylinder c(p, kBeta, kRelief);
-  CylinderInputs in;
-  in.q_a_m3_s = 1e-4;
-  in.q_b_m3_s = -1e-4;
-  for (int i = 0; i < 3000; ++i) c.Step(in, 1.0, kDt);
-  EXPECT_NEAR(c.state().velocity_m_s, 1e-4 / c.area(), 0.02 * 1e-4 / c.area());
+  PushFlow(c, 1e-4, 3000);
+  EXPECT_NEAR(c.state().velocity_m_s, 1e-4 / c.area(), kSteadyVelocityRelTol * 1e-4 / c.area());
 }
 
 TEST(CylinderTest, FrictionFollowsTheStribeckCurve) {
@@ -101,21 +119,18 @@ TEST(CylinderTest, FrictionFollowsTheStribeckCurve) {
   // Sliding slowly: friction close to static; fast: Coulomb plus viscous.
   c.mutable_state().velocity_m_s = 1e-5;
   c.Step(CylinderInputs{}, 1.0, kDt);
-  EXPECT_NEAR(c.state().friction_force_n, p.static_friction_n, 5.0);
+  EXPECT_NEAR(c.state().friction_force_n, p.static_friction_n, kStribeckSlowTolN);
   Cylinder d(p, kBeta, kRelief);
   d.mutable_state().velocity_m_s = 0.05;
   d.Step(CylinderInputs{}, 1.0, kDt);
   const double v = d.state().velocity_m_s;  // after the (implicit) step
-  EXPECT_NEAR(d.state().friction_force_n, p.coulomb_friction_n + p.viscous_n_s_m * v, 1.0);
+  EXPECT_NEAR(d.state().friction_force_n, p.coulomb_friction_n + p.viscous_n_s_m * v, kStribeckFastTolN);
 }
 
 TEST(CylinderTest, EndStopHoldsThePistonInsideTheStroke) {
   CylinderParams p;
   Cylinder c(p, kBeta, kRelief);
-  CylinderInputs in;
-  in.q_a_m3_s = 2e-4;
-  in.q_b_m3_s = -2e-4;
-  for (int i = 0; i < 20000; ++i) c.Step(in, 1.0, kDt);
+  PushFlow(c, 2e-4, 20000);
   // At rest against the stop its spring carries at most the relief force: the penetration is at
   // most relief force / stiffness (1.3 mm), plus 1 um for the integration. (The bound had been
   // doubled "for the approach", but after 20000 steps the approach is long over.)
@@ -133,7 +148,7 @@ TEST(CylinderTest, QuadraticLoadOpposesMotion) {
   in.load_quadratic_n_s2_m2 = 1e6;
   for (int i = 0; i < 3000; ++i) c.Step(in, 1.0, kDt);
   const double v = c.state().velocity_m_s;
-  EXPECT_NEAR(c.state().load_force_n, 1e6 * v * v, 0.05 * 1e6 * v * v);
+  EXPECT_NEAR(c.state().load_force_n, 1e6 * v * v, kQuadraticLoadRelTol * 1e6 * v * v);
 }
 
 TEST(CylinderTest, RejectsRodWiderThanPiston) {

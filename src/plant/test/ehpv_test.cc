@@ -10,6 +10,17 @@
 namespace ehsteer::plant {
 namespace {
 
+/// the spool's travel time against the datasheet's delay + travel: the first-order loop's tail
+constexpr double kTravelTimeTolS = 0.03;
+/// pressures of 1e5..1.4e7 Pa from the supply solve: 1 Pa, far below any physical effect
+constexpr double kSupplyPressureTolPa = 1.0;
+/// a compensated flow that does not depend on the load: 1e-9 m^3/s (1e-5 of 19.3 L/min)
+constexpr double kSameFlowTolM3s = 1e-9;
+/// all the pump flow through a fully open spool: rounding of the flow split
+constexpr double kAllPumpFlowTolM3s = 1e-12;
+/// the compensated over uncompensated flow against sqrt(dp_c / margin): the orifice law's laminar blend
+constexpr double kCompensatorRatioTol = 1e-3;
+
 constexpr double kDt = 1e-4;
 constexpr TimeNs kDtNs = 100'000;
 
@@ -29,9 +40,9 @@ TEST(EhpvTest, SpoolTravelTimesFollowTheDatasheet) {
   Ehpv v(p);
   TimeNs now = 0;
   const double out = TravelTime(v, 1.0, now);
-  EXPECT_NEAR(out, p.reaction_delay_s + p.neutral_to_full_s, 0.03);
+  EXPECT_NEAR(out, p.reaction_delay_s + p.neutral_to_full_s, kTravelTimeTolS);
   const double back = TravelTime(v, 0.0, now);
-  EXPECT_NEAR(back, p.reaction_delay_s + p.full_to_neutral_s, 0.03);
+  EXPECT_NEAR(back, p.reaction_delay_s + p.full_to_neutral_s, kTravelTimeTolS);
 }
 
 TEST(EhpvTest, NoFlowInsideTheOverlap) {
@@ -51,8 +62,8 @@ TEST(EhpvTest, LoadSensingKeepsTheMeteredFlowWhileThePumpHasFlowToSpare) {
   Oil oil{OilParams{}};
   const auto light = v.Flows(oil, LpmToM3s(19.3), 5e5, 2e5, 0.0, 1e5, 140e5);
   const auto heavy = v.Flows(oil, LpmToM3s(19.3), 60e5, 2e5, 0.0, 1e5, 140e5);
-  EXPECT_NEAR(light.q_pump_used_m3_s, heavy.q_pump_used_m3_s, 1e-9);
-  EXPECT_NEAR(heavy.supply_pressure_pa - light.supply_pressure_pa, 55e5, 1.0);  // p_P follows p_LS
+  EXPECT_NEAR(light.q_pump_used_m3_s, heavy.q_pump_used_m3_s, kSameFlowTolM3s);
+  EXPECT_NEAR(heavy.supply_pressure_pa - light.supply_pressure_pa, 55e5, kSupplyPressureTolPa);  // p_P follows p_LS
   EXPECT_DOUBLE_EQ(heavy.p_ls_pa, 60e5);
   EXPECT_GT(light.q_a_m3_s, 0.0);  // extend feeds chamber A
   EXPECT_LT(light.q_b_m3_s, 0.0);  // and drains B
@@ -63,7 +74,7 @@ TEST(EhpvTest, MeteredFlowIsLimitedByThePumpFlow) {
   v.set_spool(-1.0);
   Oil oil{OilParams{}};
   const auto f = v.Flows(oil, LpmToM3s(5.0), 2e5, 5e5, 0.0, 1e5, 140e5);
-  EXPECT_NEAR(f.q_pump_used_m3_s, LpmToM3s(5.0), 1e-12);
+  EXPECT_NEAR(f.q_pump_used_m3_s, LpmToM3s(5.0), kAllPumpFlowTolM3s);
   EXPECT_GT(f.q_b_m3_s, 0.0);  // retract feeds chamber B
 }
 
@@ -76,7 +87,7 @@ TEST(EhpvTest, UncompensatedFlowFallsWhenTheLoadLeavesNoMarginBelowTheRelief) {
   const auto light = v.Flows(oil, LpmToM3s(19.3), 20e5, 2e5, 0.0, 1e5, 140e5);
   const auto heavy = v.Flows(oil, LpmToM3s(19.3), 137e5, 2e5, 0.0, 1e5, 140e5);
   EXPECT_LT(heavy.q_pump_used_m3_s, 0.7 * light.q_pump_used_m3_s);
-  EXPECT_NEAR(heavy.supply_pressure_pa, 140e5, 1.0);
+  EXPECT_NEAR(heavy.supply_pressure_pa, 140e5, kSupplyPressureTolPa);
 }
 
 TEST(EhpvTest, CompensatedSectionMetersAtItsOwnDrop) {
@@ -90,7 +101,7 @@ TEST(EhpvTest, CompensatedSectionMetersAtItsOwnDrop) {
   const auto fu = unc.Flows(oil, LpmToM3s(19.3), 20e5, 2e5, 0.0, 1e5, 140e5);
   const auto fc = comp.Flows(oil, LpmToM3s(19.3), 20e5, 2e5, 0.0, 1e5, 140e5);
   const double margin = fu.supply_pressure_pa - fu.p_ls_pa;
-  EXPECT_NEAR(fc.q_pump_used_m3_s / fu.q_pump_used_m3_s, std::sqrt(p.compensator_dp_pa / margin), 1e-3);
+  EXPECT_NEAR(fc.q_pump_used_m3_s / fu.q_pump_used_m3_s, std::sqrt(p.compensator_dp_pa / margin), kCompensatorRatioTol);
 }
 
 TEST(EhpvTest, BlockReturnsTheSpoolToNeutral) {

@@ -6,11 +6,25 @@
 
 #include <gtest/gtest.h>
 
+#include "common/test/tolerances.h"
 #include "common/units.h"
 #include "plant/steering_plant.h"
 
 namespace ehsteer::plant {
 namespace {
+
+/// one revolution of the rotor from its displacement, integrated over 10000 steps
+constexpr double kRotorAngleTolDeg = 0.5;
+/// the motor at its current limit against the peak torque: 2 % (the current loop's ripple)
+constexpr double kPeakTorqueRelTol = 0.02;
+/// the current after many electrical time constants against its reference
+constexpr double kSettledCurrentRelTol = 1e-6;
+/// the torque on the torque-speed line at a steady speed: 1 %
+constexpr double kTorqueLineRelTol = 0.01;
+/// the link torque holding a stalled column against gear ratio x efficiency x motor torque
+constexpr double kStaticTorqueTolNm = 0.01;
+/// the encoder-to-column angle against half the backlash plus the link's twist
+constexpr double kStaticTwistTolDeg = 0.01;
 
 constexpr double kDt = 1e-4;
 constexpr TimeNs kDtNs = 100'000;
@@ -28,7 +42,7 @@ TEST(HydrostaticValveTest, MeteringRotorDisplaces120CcPerRevolution) {
   HydrostaticValve v{HydrostaticValveParams{}};
   const double q = 120e-6;  // one revolution's worth in one second
   for (int i = 0; i < 10000; ++i) v.Step(0.0, q, 0.0, kDt);
-  EXPECT_NEAR(v.rotor_angle_deg(), 360.0, 0.5);
+  EXPECT_NEAR(v.rotor_angle_deg(), 360.0, kRotorAngleTolDeg);
 }
 
 TEST(HydrostaticValveTest, MotorCurrentIsLimitedToThePeakTorqueOverKt) {
@@ -40,15 +54,15 @@ TEST(HydrostaticValveTest, MotorCurrentIsLimitedToThePeakTorqueOverKt) {
     max_current = std::max(max_current, std::fabs(v.motor_current_a()));
   }
   EXPECT_LE(max_current, p.motor.PeakCurrentA() * 1.01);
-  EXPECT_NEAR(v.motor_torque_nm(), p.motor.peak_torque_nm, 0.02 * p.motor.peak_torque_nm);
+  EXPECT_NEAR(v.motor_torque_nm(), p.motor.peak_torque_nm, kPeakTorqueRelTol * p.motor.peak_torque_nm);
 }
 
 TEST(EpsMotorTest, DerivedConstantsPutTheRatedPointOnTheTorqueSpeedLine) {
   const EpsMotorParams p;
   const double kt = p.TorqueConstantNmPerA();
-  EXPECT_NEAR(kt, 12.0 / RpmToRadS(5200.0), 1e-12);
+  EXPECT_NEAR(kt, 12.0 / RpmToRadS(5200.0), test::kRoundOffTol);
   const double omega_rated = p.rated_power_w / p.continuous_torque_nm;
-  EXPECT_NEAR(kt * (p.supply_voltage_v - kt * omega_rated) / p.ResistanceOhm(), p.continuous_torque_nm, 1e-9);
+  EXPECT_NEAR(kt * (p.supply_voltage_v - kt * omega_rated) / p.ResistanceOhm(), p.continuous_torque_nm, test::kClosedFormTol);
 }
 
 TEST(EpsMotorTest, CurrentFollowsAStepAsAFirstOrderLagOfTheLoopBandwidth) {
@@ -65,7 +79,7 @@ TEST(EpsMotorTest, CurrentFollowsAStepAsAFirstOrderLagOfTheLoopBandwidth) {
   }
   EXPECT_GT(at_tau, 0.85 * i_ref);     // 95 % after three time constants, less the sampling lag
   EXPECT_LT(peak, 1.01 * i_ref);       // no overshoot
-  EXPECT_NEAR(m.current_a(), i_ref, 1e-6 * i_ref);
+  EXPECT_NEAR(m.current_a(), i_ref, kSettledCurrentRelTol * i_ref);
 }
 
 TEST(EpsMotorTest, BackEmfGivesTheTorqueSpeedLineAtSpeed) {
@@ -76,7 +90,7 @@ TEST(EpsMotorTest, BackEmfGivesTheTorqueSpeedLineAtSpeed) {
   const double kt = p.TorqueConstantNmPerA();
   const double line = kt * (p.supply_voltage_v - kt * omega) / p.ResistanceOhm();
   EXPECT_LT(line, p.peak_torque_nm);  // the line, not the current limit, binds here
-  EXPECT_NEAR(m.torque_nm(), line, 0.01 * line);
+  EXPECT_NEAR(m.torque_nm(), line, kTorqueLineRelTol * line);
 }
 
 TEST(HydrostaticValveTest, TheColumnStartsOnlyAfterTheGearsCrossTheirBacklash) {
@@ -98,11 +112,11 @@ TEST(HydrostaticValveTest, UnderASteadyTorqueTheColumnLagsTheEncoderByHalfThePla
   HydrostaticValve v{p};
   const double t_motor = 0.4;
   for (int i = 0; i < 30000; ++i) v.Step(t_motor, 0.0, 0.0, kDt);  // no flow: the rotor stays
-  EXPECT_NEAR(v.column_rate_deg_s(), 0.0, 1e-9);
+  EXPECT_NEAR(v.column_rate_deg_s(), 0.0, test::kClosedFormTol);
   const double t_link = p.gear_ratio * p.gear_efficiency * t_motor;
-  EXPECT_NEAR(v.link_torque_nm(), t_link, 0.01);
+  EXPECT_NEAR(v.link_torque_nm(), t_link, kStaticTorqueTolNm);
   const double twist_deg = RadToDeg(t_link / p.link_stiffness_nm_per_rad);
-  EXPECT_NEAR(v.motor_encoder_deg() - v.column_angle_deg(), 0.5 * p.backlash_deg + twist_deg, 0.01);
+  EXPECT_NEAR(v.motor_encoder_deg() - v.column_angle_deg(), 0.5 * p.backlash_deg + twist_deg, kStaticTwistTolDeg);
   // The springs and the friction hold it: k_s phi + T_pre within T_f of the link torque.
   const double spring = p.spring_nm_per_deg * v.deflection_deg() + p.spring_preload_nm;
   EXPECT_LE(std::fabs(spring - t_link), p.column_friction_nm + 1e-6);

@@ -9,6 +9,11 @@
 namespace ehsteer::plant {
 namespace {
 
+/// the load coefficient against the orifice law written out: rounding only
+constexpr double kLoadLawRelTol = 1e-9;
+/// the orifice sized for a peak load gives that load back: the inverse is solved, not exact
+constexpr double kOrificeInverseRelTol = 1e-6;
+
 constexpr double kRho = 870.0;
 
 TEST(HilLoadTest, LoadGrowsWithSpeedSquaredPerTheOrificeEquation) {
@@ -19,14 +24,14 @@ TEST(HilLoadTest, LoadGrowsWithSpeedSquaredPerTheOrificeEquation) {
   const double ydot = 0.02;
   const double fp = kRho * ap * ap * ap / (2 * p.discharge_coefficient * p.discharge_coefficient) *
                     (ydot / apv) * (ydot / apv);
-  EXPECT_NEAR(k * ydot * ydot, fp, 1e-9 * fp);
+  EXPECT_NEAR(k * ydot * ydot, fp, kLoadLawRelTol * fp);
 }
 
 TEST(HilLoadTest, OrificeForAPeakLoadGivesThatLoadAtThePeakSpeed) {
   HilLoadParams p;
   for (double peak : {1200.0, 2300.0}) {
     const double apv = HilOrificeForPeakLoad(p, kRho, peak, 0.017);
-    EXPECT_NEAR(HilLoadCoefficient(p, kRho, apv) * 0.017 * 0.017, peak, 1e-6 * peak);
+    EXPECT_NEAR(HilLoadCoefficient(p, kRho, apv) * 0.017 * 0.017, peak, kOrificeInverseRelTol * peak);
   }
 }
 

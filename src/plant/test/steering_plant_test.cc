@@ -14,6 +14,9 @@
 namespace ehsteer::plant {
 namespace {
 
+/// the 30 deg end stop of the thesis's geometry, given to 0.01 deg
+constexpr double kStopAngleTolDeg = 0.01;
+
 constexpr double kDtS = 2.0e-4;  // the simulation's plant step (0.2 ms)
 constexpr TimeNs kDtNs = 200'000;
 
@@ -114,7 +117,7 @@ TEST(SteeringPlantTest, StopsAtTheEndStopsAndStaysThere) {
                               p.cylinder.end_stop_stiffness_n_m;
     const double max_deg =
         StrokeToAngleDeg(p.geometry, half_stroke_m + kStopPenetrationMargin * max_over_m);
-    ASSERT_NEAR(stop_deg, 30.0, 0.01);
+    ASSERT_NEAR(stop_deg, 30.0, kStopAngleTolDeg);
     TimeNs now = 0;
     RunFor(plant, OpenEhpv(u), 4.0, &now);  // 60 deg of travel at >= 45 deg/s: under 1.5 s
     const double at_stop = plant.outputs().angle_deg;
