@@ -216,29 +216,39 @@ TEST_F(SteeringEcuFixture, AVtSwitchFromAnUnclaimedAddressIsRejected) {
   EXPECT_EQ(ecu_.status().rejected_frames, 1u);
 }
 
+// The two channels at their bit rates, with the ECU's ports (e1, e2) and a tester on each (t1, t2).
+struct EcuNetwork {
+  static can::VirtualBusParams At(int bit_rate_bps) {
+    can::VirtualBusParams p;
+    p.bit_rate_bps = bit_rate_bps;
+    return p;
+  }
+  void AdvanceTo(TimeNs now) {
+    bus1.AdvanceTo(now);
+    bus2.AdvanceTo(now);
+  }
+  can::VirtualBus bus1{At(kChannel1BitRate)}, bus2{At(kChannel2BitRate)};
+  can::VirtualBusPort e1{bus1}, e2{bus2}, t1{bus1}, t2{bus2};
+};
+
 TEST(SteerReadyTest, CurvatureCommandBecomesASteeredAngleAndBlocksWithin150Ms) {
-  can::VirtualBusParams p1, p2;
-  p1.bit_rate_bps = kChannel1BitRate;
-  p2.bit_rate_bps = kChannel2BitRate;
-  can::VirtualBus bus1(p1), bus2(p2);
-  can::VirtualBusPort e1(bus1), e2(bus2), t1(bus1), t2(bus2);
+  EcuNetwork n;
   SteeringEcuConfig cfg;
   cfg.command_source = CommandSource::kGuidance;
-  SteeringEcu ecu(cfg, e1, e2);
+  SteeringEcu ecu(cfg, n.e1, n.e2);
   const double kappa_per_km = 50.0;  // 20 m radius, left
   TimeNs now = 0;
-  t1.Send(can::Encode(can::AddressClaimed{PathTrackerConfig{}.name}, kPathTrackerAddress), now);
+  n.t1.Send(can::Encode(can::AddressClaimed{PathTrackerConfig{}.name}, kPathTrackerAddress), now);
   auto run = [&](int ms, bool send) {
     for (int i = 0; i < ms; ++i, now += kNsPerMs) {
       if (i % 10 == 0) {
         if (send && i % 100 == 0) {
-          t1.Send(can::Encode(can::GuidanceSystemCommand{kappa_per_km, can::CurvatureCommandStatus::kIntendedForSteering},
-                              kPathTrackerAddress, cfg.address), now);
+          n.t1.Send(can::Encode(can::GuidanceSystemCommand{kappa_per_km, can::CurvatureCommandStatus::kIntendedForSteering},
+                                kPathTrackerAddress, cfg.address), now);
         }
-        t2.Send(can::Encode(can::SteeredWheelAngle{0.0}), now);
+        n.t2.Send(can::Encode(can::SteeredWheelAngle{0.0}), now);
       }
-      bus1.AdvanceTo(now);
-      bus2.AdvanceTo(now);
+      n.AdvanceTo(now);
       ecu.Tick(now);
     }
   };
@@ -343,20 +353,15 @@ TEST_F(SteeringEcuFixture, TargetAngleCountsOnlyWhileTheTargetSourceHoldsAClaim)
 }
 
 TEST(SteeringEcuSenders, TargetAngleFromANetworkWhereNobodyClaimedIsRejected) {
-  can::VirtualBusParams p1, p2;
-  p1.bit_rate_bps = kChannel1BitRate;
-  p2.bit_rate_bps = kChannel2BitRate;
-  can::VirtualBus bus1(p1), bus2(p2);
-  can::VirtualBusPort e1(bus1), e2(bus2), t1(bus1), t2(bus2);
-  SteeringEcu ecu(SteeringEcuConfig{}, e1, e2);
+  EcuNetwork n;
+  SteeringEcu ecu(SteeringEcuConfig{}, n.e1, n.e2);
   TimeNs now = 0;
   for (int i = 0; i < 600; ++i, now += kNsPerMs) {
     if (i % 10 == 0) {
-      t1.Send(can::Encode(can::TargetAngle{true, 20.0}), now);
-      t2.Send(can::Encode(can::SteeredWheelAngle{0.0}), now);
+      n.t1.Send(can::Encode(can::TargetAngle{true, 20.0}), now);
+      n.t2.Send(can::Encode(can::SteeredWheelAngle{0.0}), now);
     }
-    bus1.AdvanceTo(now);
-    bus2.AdvanceTo(now);
+    n.AdvanceTo(now);
     ecu.Tick(now);
   }
   EXPECT_EQ(ecu.status().state, EcuState::kStandby);
