@@ -14,6 +14,16 @@ check "every block case within 300 ms" "python3 -c 'import json; m=json.load(ope
 check "one case as text names its reason" "[ $rc -eq 0 ] && grep -q 'wheel angle does not follow the valve' '$out/one.txt'"
 "$EHSTEER" faults --case nope > /dev/null 2> "$out/err.txt"; rc=$?
 check "an unknown case exits 2 and names it" "[ $rc -eq 2 ] && grep -q 'nope' '$out/err.txt'"
+# The rigs the cases run on, for the process tests (tools/faults-udp.sh, field_process_test.sh).
+for rig in sine field; do
+  "$EHSTEER" faults --rig "$rig" > "$out/$rig.toml"; rc=$?
+  check "faults --rig $rig prints a scenario that loads" \
+    "[ $rc -eq 0 ] && \"$EHSTEER\" keys '$out/$rig.toml' > '$out/$rig.keys'"
+done
+check "the field rig is a field run on path Test 2" \
+  "grep -q '^field.enabled  *bool  *true' '$out/field.keys' && grep -q '^path.kind .*test2' '$out/field.keys'"
+"$EHSTEER" faults --rig nope > /dev/null 2> "$out/err.txt"; rc=$?
+check "an unknown rig exits 2 and names it" "[ $rc -eq 2 ] && grep -q -- '--rig = nope' '$out/err.txt'"
 
 # The ECU on the UDP bus; garbage datagrams and an unclaimed Guidance System Command.
 base=$((24000 + ($$ % 200) * 10))
