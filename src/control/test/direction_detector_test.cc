@@ -5,9 +5,9 @@
 namespace ehsteer::control {
 namespace {
 
-/// the noise estimate after 2000 steps of a steady alternation: its filter has settled
+/// The noise estimate after 2000 steps of a steady alternation: its filter has settled
 constexpr double kSettledNoiseTolDeg = 1e-6;
-/// the band, a multiple of the settled noise estimate
+/// The band, a multiple of the settled noise estimate
 constexpr double kSettledBandTolDeg = 1e-5;
 
 constexpr double kDt = 0.01;

@@ -9,11 +9,11 @@
 namespace ehsteer::control {
 namespace {
 
-/// the I2t fold-back instant against its closed form: 1 % (the heat is integrated step by step)
+/// The I2t fold-back instant against its closed form: 1 % (the heat is integrated step by step)
 constexpr double kFoldBackRelTol = 0.01;
-/// the cool-down time against tau ln(1 / 0.9): it starts from "about 1", not exactly 1
+/// The cool-down time against tau ln(1 / 0.9): it starts from "about 1", not exactly 1
 constexpr double kCoolDownTolS = 0.3;
-/// the predicted target of a ramp after 2 s: the rate filter has settled
+/// The predicted target of a ramp after 2 s: the rate filter has settled
 constexpr double kSettledPredictionTolDeg = 1e-3;
 
 constexpr double kDt = 0.001;

@@ -11,7 +11,7 @@
 namespace ehsteer::control {
 namespace {
 
-/// the closed loop on the model plant settles on the target within the transform's rounding
+/// The closed loop on the model plant settles on the target within the transform's rounding
 constexpr double kRegulatedAngleTolDeg = 0.05;
 
 constexpr double kDt = 0.01;

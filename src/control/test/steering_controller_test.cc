@@ -9,7 +9,7 @@
 namespace ehsteer::control {
 namespace {
 
-/// a set-point of order 30..250 through the exponential transform against exp written out
+/// A set-point of order 30..250 through the exponential transform against exp written out
 constexpr double kTransformSetpointTol = 1e-6;
 
 constexpr double kDt = 0.01;

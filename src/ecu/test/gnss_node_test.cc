@@ -19,6 +19,11 @@
 namespace ehsteer::ecu {
 namespace {
 
+/// Frames of a 10 Hz stream counted over 10 s: one more or less, by where the window cuts
+constexpr double kFrameCountTol = 1.0;
+/// The RMS of 16 seeds' float offsets against the float std: the sampling error of 32 offsets
+constexpr double kFloatOffsetRmsTolM = 0.12;
+
 // Local frame of the tests: a field in northern Germany.
 constexpr double kLat0Deg = 52.0;
 constexpr double kLon0Deg = 10.0;
@@ -239,7 +244,7 @@ TEST(GnssNodeTest, PublishesPositionHeadingSpeedAndAttitudeAt10HzFromItsAddress)
   const TimeNs from = kNsPerS, to = 11 * kNsPerS;  // a 10 s window
   for (const auto& e : expected) {
     const auto frames = rig.Of(e.pgn, from, to);
-    EXPECT_NEAR(static_cast<double>(frames.size()), 100.0, 1.0) << "PGN " << e.pgn;
+    EXPECT_NEAR(static_cast<double>(frames.size()), 100.0, kFrameCountTol) << "PGN " << e.pgn;
     for (const auto& h : frames) {
       EXPECT_EQ(can::SourceOf(h.frame.id), kGnssAddress) << "PGN " << e.pgn;
       EXPECT_EQ(can::PriorityOf(h.frame.id), e.priority) << "PGN " << e.pgn;
@@ -389,7 +394,7 @@ TEST(GnssNodeTest, TheFloatErrorIsASlowOffsetOfFloatSize) {
     sum_sq += s.mean_east_m * s.mean_east_m + s.mean_north_m * s.mean_north_m;
     n_offsets += 2;
   }
-  EXPECT_NEAR(std::sqrt(sum_sq / n_offsets), kFloatStdM, 0.12);
+  EXPECT_NEAR(std::sqrt(sum_sq / n_offsets), kFloatStdM, kFloatOffsetRmsTolM);
 }
 
 TEST(GnssNodeTest, CountsFloatFixesOnlyDuringAnRtkOutage) {

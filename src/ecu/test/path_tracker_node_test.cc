@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/test/tolerances.h"
+
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -16,6 +18,15 @@
 
 namespace ehsteer::ecu {
 namespace {
+
+/// Frames of a periodic stream counted over a window: one more or less, by where the window cuts
+constexpr double kFrameCountTol = 1.0;
+/// The heading error the node reports for a pose given exactly
+constexpr double kHeadingTolRad = 1e-3;
+/// The same, in degrees for a 10 deg heading error
+constexpr double kHeadingTolDeg = 0.05;
+/// The Target Angle sent against the law evaluated at the test's pose
+constexpr double kTargetAngleTolDeg = 0.1;
 
 constexpr double kLat0Deg = 52.0;
 constexpr double kLon0Deg = 10.0;
@@ -212,7 +223,7 @@ TEST(PathTrackerNodeTest, SendsAutoSteerOffUntilTheFirstGnssFrame) {
   ASSERT_FALSE(rig.target_angles().empty());
   EXPECT_GE(rig.target_angles().front().ts, kClaimDoneNs);
   // Every 10 ms from 250 ms on: 75 frames until 1 s.
-  EXPECT_NEAR(static_cast<double>(rig.target_angles().size()), 75.0, 1.0);
+  EXPECT_NEAR(static_cast<double>(rig.target_angles().size()), 75.0, kFrameCountTol);
   for (const auto& t : rig.target_angles()) {
     EXPECT_FALSE(t.msg.auto_steer_on);
     EXPECT_EQ(t.msg.target_angle_deg, 0.0);
@@ -246,7 +257,7 @@ TEST(PathTrackerNodeTest, SteersRightTowardsThePathFromHalfAMetreLeft) {
   EXPECT_TRUE(st.tracking);
   EXPECT_FALSE(st.finished);
   EXPECT_NEAR(st.lateral_m, 0.5, kLateralToleranceM);
-  EXPECT_NEAR(st.heading_error_rad, 0.0, 1e-3);
+  EXPECT_NEAR(st.heading_error_rad, 0.0, kHeadingTolRad);
   EXPECT_NEAR(st.s_m, 20.0, kLateralToleranceM);
   EXPECT_EQ(st.law_status, guidance::TrackerStatus::kOk);
   EXPECT_NEAR(st.target_deg, expected_deg, kSteerToleranceDeg);
@@ -285,10 +296,10 @@ TEST(PathTrackerNodeTest, ReportsTheRearAxleDeviationNotTheAntennas) {
   rig.RunWithPose(kNsPerS, pose);
   const auto& st = rig.status();
   EXPECT_NEAR(st.lateral_m, 0.0, kLateralToleranceM);
-  EXPECT_NEAR(RadToDeg(st.heading_error_rad), 10.0, 0.05);
+  EXPECT_NEAR(RadToDeg(st.heading_error_rad), 10.0, kHeadingTolDeg);
   const double expected_deg = ChainedFormDeg(0.0, DegToRad(10.0));
   ASSERT_LT(expected_deg, -10.0);  // the heading error alone steers back right
-  EXPECT_NEAR(rig.last_target().msg.target_angle_deg, expected_deg, 0.1);
+  EXPECT_NEAR(rig.last_target().msg.target_angle_deg, expected_deg, kTargetAngleTolDeg);
   // Exactly the law at what the node measured (up to the frame's 0.01 deg resolution).
   EXPECT_NEAR(rig.last_target().msg.target_angle_deg,
               ChainedFormDeg(st.lateral_m, st.heading_error_rad), kTargetAngleResolutionDeg);
@@ -303,11 +314,11 @@ TEST(PathTrackerNodeTest, AppliesTheCurvatureFeedForwardOnATurn) {
   rig.RunWithPose(kNsPerS, pose);
   const auto& st = rig.status();
   EXPECT_NEAR(st.lateral_m, 0.0, kLateralToleranceM);
-  EXPECT_NEAR(st.heading_error_rad, 0.0, 1e-3);
+  EXPECT_NEAR(st.heading_error_rad, 0.0, kHeadingTolRad);
   EXPECT_NEAR(st.s_m, 50.0 + 5.0 * kPi / 4.0, kLateralToleranceM);
   // On the arc, delta = atan(L c) = atan(2.2 / 5) = 23.7 deg to the LEFT.
   const double expected_deg = RadToDeg(std::atan(2.2 / 5.0));
-  EXPECT_NEAR(rig.last_target().msg.target_angle_deg, expected_deg, 0.1);
+  EXPECT_NEAR(rig.last_target().msg.target_angle_deg, expected_deg, kTargetAngleTolDeg);
   EXPECT_NEAR(rig.last_target().msg.target_angle_deg,
               ChainedFormDeg(st.lateral_m, st.heading_error_rad, 1.0 / 5.0),
               kTargetAngleResolutionDeg);
@@ -408,7 +419,7 @@ TEST(PathTrackerNodeTest, FinishesBeyondThePathEndAndStaysOff) {
   EXPECT_TRUE(rig.status().finished);
   EXPECT_TRUE(rig.node().status().finished);
   EXPECT_FALSE(rig.status().tracking);
-  EXPECT_NEAR(rig.status().s_m, 100.0, 1e-9);
+  EXPECT_NEAR(rig.status().s_m, 100.0, test::kClosedFormTol);
   EXPECT_FALSE(rig.last_target().msg.auto_steer_on);
   EXPECT_EQ(rig.last_target().msg.target_angle_deg, 0.0);
   // Latched: back on the path with fresh GNSS, it stays finished.
@@ -456,7 +467,7 @@ TEST(PathTrackerNodeTest, SendsGuidanceSystemCommandsToTheEcuEvery100Ms) {
     const int raw = g.frame.data[0] | (g.frame.data[1] << 8);
     EXPECT_GT(raw, 32128);
   }
-  EXPECT_NEAR(in_window, 100, 1);
+  EXPECT_NEAR(in_window, 100, kFrameCountTol);
 }
 
 TEST(PathTrackerNodeTest, GuidanceCommandIsNotIntendedForSteeringWithoutGnss) {

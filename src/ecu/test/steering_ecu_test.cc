@@ -11,10 +11,18 @@
 #include "can/messages.h"
 #include "can/virtual_bus.h"
 #include "common/error.h"
+#include "common/test/tolerances.h"
 #include "ecu/path_tracker_node.h"
 
 namespace ehsteer::ecu {
 namespace {
+
+/// Frames of a periodic stream counted over a window: one more or less, by where the window cuts
+constexpr double kFrameCountTol = 1.0;
+/// The estimated curvature from the measured angle: about the status frame's curvature resolution (0.25 /km)
+constexpr double kCurvatureTolPerKm = 0.3;
+/// The steered angle from a curvature command, against atan(L kappa): the command's curvature resolution
+constexpr double kGuidanceTargetTolDeg = 0.05;
 
 // A steering ECU between two virtual channels, with a test node on each to talk to it.
 class SteeringEcuFixture : public ::testing::Test {
@@ -156,11 +164,11 @@ TEST_F(SteeringEcuFixture, FaultClearsWhenTheOperatorSwitchesOff) {
 
 TEST_F(SteeringEcuFixture, AnswersWithGuidanceMachineStatusEvery100Ms) {
   Run(1250, true, true, 2.0, 2.0);  // the first 250 ms are the address-claim contention time
-  EXPECT_NEAR(status_frames_, 10, 1);
+  EXPECT_NEAR(status_frames_, 10, kFrameCountTol);
   EXPECT_EQ(last_status_.steering_system_readiness, can::TwoBitStatus::kYes);
   EXPECT_EQ(last_status_.exit_reason, can::GuidanceExitReason::kAllClear);
   // Estimated curvature from the measured 2 deg through the bicycle model, positive left.
-  EXPECT_NEAR(*last_status_.estimated_curvature_per_km, 1e3 * std::tan(2.0 * 3.14159265358979 / 180) / 2.2, 0.3);
+  EXPECT_NEAR(*last_status_.estimated_curvature_per_km, 1e3 * std::tan(2.0 * 3.14159265358979 / 180) / 2.2, kCurvatureTolPerKm);
 }
 
 TEST_F(SteeringEcuFixture, StatusSaysRemoteCommandTimeoutWhenTargetsStop) {
@@ -254,7 +262,7 @@ TEST(SteerReadyTest, CurvatureCommandBecomesASteeredAngleAndBlocksWithin150Ms) {
   };
   run(500, true);
   EXPECT_EQ(ecu.status().state, EcuState::kActive);
-  EXPECT_NEAR(ecu.status().target_deg, std::atan(2.2 * kappa_per_km * 1e-3) * 180 / 3.14159265358979, 0.05);
+  EXPECT_NEAR(ecu.status().target_deg, std::atan(2.2 * kappa_per_km * 1e-3) * 180 / 3.14159265358979, kGuidanceTargetTolDeg);
   EXPECT_GT(ecu.status().setpoint, 0);  // steer left
   run(200, false);
   EXPECT_EQ(ecu.status().state, EcuState::kFault);
@@ -565,7 +573,7 @@ TEST_F(WheelPlausibility, AWheelHeldAtItsEndStopWithTheValveOpenRaisesNoFault) {
   Wheel w;
   w.noise_deg = 0.0;  // at the stop the reading repeats bit for bit: still no fault
   EXPECT_LT(Drive(4.0, [](double) { return 30.0; }, w), 0.0);
-  EXPECT_NEAR(angle_, 29.6, 1e-9);
+  EXPECT_NEAR(angle_, 29.6, test::kClosedFormTol);
   EXPECT_GT(ecu_.status().setpoint, 0) << "the valve still pushes against the stop";
 }
 

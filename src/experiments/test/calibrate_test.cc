@@ -28,15 +28,15 @@
 namespace ehsteer::experiments {
 namespace {
 
-/// the calibration in process against the offline identification of the same valve: 2 % (the node sees the bus, the PVED-CC and the 10 ms command grid)
+/// The calibration in process against the offline identification of the same valve: 2 % (the node sees the bus, the PVED-CC and the 10 ms command grid)
 constexpr double kSameRuleRelTol = 0.02;
-/// tau_DT by the same rule in process and offline: 3 control periods (the node's loop runs on the bus, the ECU's on its own target frames)
+/// Tau_DT by the same rule in process and offline: 3 control periods (the node's loop runs on the bus, the ECU's on its own target frames)
 constexpr double kDeadTimeTolS = 0.03;
-/// a value written to the calibration TOML and read back: the digits the TOML keeps
+/// A value written to the calibration TOML and read back: the digits the TOML keeps
 constexpr double kTomlRelTol = 1e-4;
-/// tau_DT written to the TOML and read back, s
+/// Tau_DT written to the TOML and read back, s
 constexpr double kTomlTauTolS = 1e-5;
-/// the static-friction impulse written to the TOML and read back
+/// The static-friction impulse written to the TOML and read back
 constexpr double kTomlImpulseTol = 1e-6;
 
 Scenario HilSine() {

@@ -34,15 +34,15 @@ constexpr double kEpsSteadyErrorTolPct = 4.0;
 constexpr double kEhpvFirstMotionTolS = 0.07;
 /// EHPV step, settling 0.7 s: issue 2's bound
 constexpr double kEhpvSettleTolS = 0.15;
-/// a time read from the thesis's plots (stalls after a reversal, the sine's lag)
+/// A time read from the thesis's plots (stalls after a reversal, the sine's lag)
 constexpr double kPlotReadingTolS = 0.1;
-/// the orifice sized for a peak load gives that load back: the inverse is solved, not exact
+/// The orifice sized for a peak load gives that load back: the inverse is solved, not exact
 constexpr double kOrificeInverseRelTol = 1e-6;
-/// the scatter of the thesis's own 19.3 L/min fit about its data (R2 = 0.9903): 10 % ...
+/// The scatter of the thesis's own 19.3 L/min fit about its data (R2 = 0.9903): 10 % ...
 constexpr double kThesisFitScatterRel = 0.1;
 /// ... plus 0.5 deg/s
 constexpr double kThesisFitScatterDegS = 0.5;
-/// the twin's refitted a and b against the thesis's 32.569 and 0.0408
+/// The twin's refitted a and b against the thesis's 32.569 and 0.0408
 constexpr double kRefitRelTol = 0.05;
 /// "the 14.5 and 19.3 curves are close": 5 % ...
 constexpr double kCloseCurveRel = 0.05;

@@ -20,9 +20,9 @@
 namespace ehsteer::experiments {
 namespace {
 
-/// one path from a polyline and from a CSV file: the decimal text of the coordinates
+/// One path from a polyline and from a CSV file: the decimal text of the coordinates
 constexpr double kSamePathTolM = 1e-6;
-/// the distance driven on the 20 m path: the run ends within a control step or two of the end
+/// The distance driven on the 20 m path: the run ends within a control step or two of the end
 constexpr double kDrivenDistanceTolM = 0.5;
 
 namespace fs = std::filesystem;

@@ -14,7 +14,7 @@
 namespace ehsteer::guidance {
 namespace {
 
-/// the steering of the linearised law at errors of 1e-4: the nonlinear terms are of order 1e-12
+/// The steering of the linearised law at errors of 1e-4: the nonlinear terms are of order 1e-12
 constexpr double kSmallErrorLawTolRad = 1e-10;
 
 using testing::BicycleState;

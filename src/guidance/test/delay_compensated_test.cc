@@ -17,7 +17,7 @@
 namespace ehsteer::guidance {
 namespace {
 
-/// the crab angle from a window of chords on an arc
+/// The crab angle from a window of chords on an arc
 constexpr double kCrabTolRad = 1e-3;
 
 using testing::BicycleState;

@@ -19,11 +19,11 @@
 namespace ehsteer::guidance {
 namespace {
 
-/// chords of 0.1 m on R = 5 m are shorter than the arcs by R theta^3 / 24 each (< 1 mm in total)
+/// Chords of 0.1 m on R = 5 m are shorter than the arcs by R theta^3 / 24 each (< 1 mm in total)
 constexpr double kChordShorteningTolM = 1e-3;
-/// the origin read back from the file's decimal text, deg (about 1 um)
+/// The origin read back from the file's decimal text, deg (about 1 um)
 constexpr double kOriginTolDeg = 1e-11;
-/// the test field's second corner, 200 m from its first: the geodetic projection
+/// The test field's second corner, 200 m from its first: the geodetic projection
 constexpr double kFieldCornerTolM = 0.01;
 
 using vehicle::Enu;

@@ -11,15 +11,15 @@ namespace {
 
 /// Table 1 gives the annulus area to 0.01 cm^2
 constexpr double kTable1AreaTolCm2 = 0.01;
-/// the pressure of a compressed chamber against beta / V * dV: 1 % (V changes a little while it fills)
+/// The pressure of a compressed chamber against beta / V * dV: 1 % (V changes a little while it fills)
 constexpr double kCompressionRelTol = 0.01;
-/// steady velocity against flow / area after 0.3 s: 2 % (the approach is not over to the last bit)
+/// Steady velocity against flow / area after 0.3 s: 2 % (the approach is not over to the last bit)
 constexpr double kSteadyVelocityRelTol = 0.02;
-/// friction at 1e-5 m/s against the static friction: the Stribeck curve has not dropped by more
+/// Friction at 1e-5 m/s against the static friction: the Stribeck curve has not dropped by more
 constexpr double kStribeckSlowTolN = 5.0;
-/// friction at 0.05 m/s against Coulomb plus viscous: the Stribeck term has decayed to below 1 N
+/// Friction at 0.05 m/s against Coulomb plus viscous: the Stribeck term has decayed to below 1 N
 constexpr double kStribeckFastTolN = 1.0;
-/// the quadratic load against k v^2 while the velocity still settles: 5 %
+/// The quadratic load against k v^2 while the velocity still settles: 5 %
 constexpr double kQuadraticLoadRelTol = 0.05;
 
 constexpr double kDt = 1e-4;

@@ -10,15 +10,15 @@
 namespace ehsteer::plant {
 namespace {
 
-/// the spool's travel time against the datasheet's delay + travel: the first-order loop's tail
+/// The spool's travel time against the datasheet's delay + travel: the first-order loop's tail
 constexpr double kTravelTimeTolS = 0.03;
-/// pressures of 1e5..1.4e7 Pa from the supply solve: 1 Pa, far below any physical effect
+/// Pressures of 1e5..1.4e7 Pa from the supply solve: 1 Pa, far below any physical effect
 constexpr double kSupplyPressureTolPa = 1.0;
-/// a compensated flow that does not depend on the load: 1e-9 m^3/s (1e-5 of 19.3 L/min)
+/// A compensated flow that does not depend on the load: 1e-9 m^3/s (1e-5 of 19.3 L/min)
 constexpr double kSameFlowTolM3s = 1e-9;
-/// all the pump flow through a fully open spool: rounding of the flow split
+/// All the pump flow through a fully open spool: rounding of the flow split
 constexpr double kAllPumpFlowTolM3s = 1e-12;
-/// the compensated over uncompensated flow against sqrt(dp_c / margin): the orifice law's laminar blend
+/// The compensated over uncompensated flow against sqrt(dp_c / margin): the orifice law's laminar blend
 constexpr double kCompensatorRatioTol = 1e-3;
 
 constexpr double kDt = 1e-4;

@@ -13,17 +13,17 @@
 namespace ehsteer::plant {
 namespace {
 
-/// one revolution of the rotor from its displacement, integrated over 10000 steps
+/// One revolution of the rotor from its displacement, integrated over 10000 steps
 constexpr double kRotorAngleTolDeg = 0.5;
-/// the motor at its current limit against the peak torque: 2 % (the current loop's ripple)
+/// The motor at its current limit against the peak torque: 2 % (the current loop's ripple)
 constexpr double kPeakTorqueRelTol = 0.02;
-/// the current after many electrical time constants against its reference
+/// The current after many electrical time constants against its reference
 constexpr double kSettledCurrentRelTol = 1e-6;
-/// the torque on the torque-speed line at a steady speed: 1 %
+/// The torque on the torque-speed line at a steady speed: 1 %
 constexpr double kTorqueLineRelTol = 0.01;
-/// the link torque holding a stalled column against gear ratio x efficiency x motor torque
+/// The link torque holding a stalled column against gear ratio x efficiency x motor torque
 constexpr double kStaticTorqueTolNm = 0.01;
-/// the encoder-to-column angle against half the backlash plus the link's twist
+/// The encoder-to-column angle against half the backlash plus the link's twist
 constexpr double kStaticTwistTolDeg = 0.01;
 
 constexpr double kDt = 1e-4;

@@ -9,9 +9,9 @@
 namespace ehsteer::plant {
 namespace {
 
-/// the load coefficient against the orifice law written out: rounding only
+/// The load coefficient against the orifice law written out: rounding only
 constexpr double kLoadLawRelTol = 1e-9;
-/// the orifice sized for a peak load gives that load back: the inverse is solved, not exact
+/// The orifice sized for a peak load gives that load back: the inverse is solved, not exact
 constexpr double kOrificeInverseRelTol = 1e-6;
 
 constexpr double kRho = 870.0;

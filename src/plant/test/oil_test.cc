@@ -10,7 +10,7 @@
 namespace ehsteer::plant {
 namespace {
 
-/// the orifice flow just below and at the laminar transition: continuous to 1e-12 m^3/s
+/// The orifice flow just below and at the laminar transition: continuous to 1e-12 m^3/s
 constexpr double kContinuityTolM3s = 1e-12;
 
 TEST(OilTest, ViscosityFallsExponentiallyWithTemperature) {

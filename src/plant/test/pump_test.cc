@@ -11,11 +11,11 @@
 namespace ehsteer::plant {
 namespace {
 
-/// the pump speed, given rounded to 0.1 rpm
+/// The pump speed, given rounded to 0.1 rpm
 constexpr double kPumpSpeedTolRpm = 0.1;
-/// pressures of 1e5..1.4e7 Pa from the supply solve: 1 Pa, far below any physical effect
+/// Pressures of 1e5..1.4e7 Pa from the supply solve: 1 Pa, far below any physical effect
 constexpr double kSupplyPressureTolPa = 1.0;
-/// the inlet flow against the orifice law at the solved pressure: the solve's rounding (1e-8 of the flow)
+/// The inlet flow against the orifice law at the solved pressure: the solve's rounding (1e-8 of the flow)
 constexpr double kOrificeLawTolM3s = 1e-12;
 
 constexpr double kRelief = 140e5;

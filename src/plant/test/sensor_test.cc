@@ -10,11 +10,11 @@
 namespace ehsteer::plant {
 namespace {
 
-/// the 30 deg end stop of the thesis's geometry, given to 0.01 deg
+/// The 30 deg end stop of the thesis's geometry, given to 0.01 deg
 constexpr double kStopAngleTolDeg = 0.01;
-/// the 2.147 mm per deg at the centre, given to three decimals
+/// The 2.147 mm per deg at the centre, given to three decimals
 constexpr double kMmPerDegTol = 0.001;
-/// the noise's sample standard deviation against its 0.05 deg: 10 %, the sampling error of kN samples
+/// The noise's sample standard deviation against its 0.05 deg: 10 %, the sampling error of kN samples
 constexpr double kNoiseStdTolDeg = 0.005;
 
 TEST(GeometryTest, StrokeToAngleIsAnArcSineOfTheArm) {

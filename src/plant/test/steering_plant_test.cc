@@ -14,7 +14,7 @@
 namespace ehsteer::plant {
 namespace {
 
-/// the 30 deg end stop of the thesis's geometry, given to 0.01 deg
+/// The 30 deg end stop of the thesis's geometry, given to 0.01 deg
 constexpr double kStopAngleTolDeg = 0.01;
 
 constexpr double kDtS = 2.0e-4;  // the simulation's plant step (0.2 ms)

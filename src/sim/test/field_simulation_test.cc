@@ -13,6 +13,21 @@
 namespace ehsteer::sim {
 namespace {
 
+/// The run's duration against path length / speed (the tracker stops 5 cm before the end)
+constexpr double kRunDurationTolS = 1.0;
+/// The distance driven against the path length
+constexpr double kDrivenDistanceTolM = 1.5;
+/// A 10 Hz count over the run against 10 x duration: one second of frames
+constexpr double k10HzCountTol = 10.0;
+/// A 5 Hz count (fixes) against 5 x duration: under a second of fixes
+constexpr double k5HzCountTol = 3.0;
+/// Target Angle at 100 Hz against 100 x duration: half a second of frames
+constexpr double k100HzCountTol = 50.0;
+/// The load the cylinder feels, averaged, against the speed table: 2 %
+constexpr double kFeltLoadRelTol = 0.02;
+/// The mean of the varied load against the table: 6 % (a correlated variation, one run)
+constexpr double kVariedLoadMeanRelTol = 0.06;
+
 SimConfig Field(SteeringSystem system, PathKind path, double speed_kmh) {
   SimConfig c;
   c.name = "field-test";
@@ -62,18 +77,18 @@ TEST(FieldSimulationTest, Test2DrivesTheLineToItsEndOverTheBus) {
   const auto r = RunSimulation(c, observers);
   EXPECT_TRUE(r.path_completed);
   // 100 m at 5.5 km/h = 65.5 s (the tracker stops 5 cm before the end).
-  EXPECT_NEAR(r.duration_s, 100.0 / (5.5 / 3.6), 1.0);
-  EXPECT_NEAR(r.distance_m, 100.0, 1.5);
+  EXPECT_NEAR(r.duration_s, 100.0 / (5.5 / 3.6), kRunDurationTolS);
+  EXPECT_NEAR(r.distance_m, 100.0, kDrivenDistanceTolM);
   EXPECT_EQ(r.malformed_frames, 0u);
   // The receiver publishes its four PGNs at 10 Hz on channel 1, from 0x1D, none on channel 2.
   for (std::uint32_t pgn : {129025u, 127250u, 128259u, 127257u}) {
-    EXPECT_NEAR(census.Count(1, pgn), 10.0 * r.duration_s, 10.0) << pgn;
+    EXPECT_NEAR(census.Count(1, pgn), 10.0 * r.duration_s, k10HzCountTol) << pgn;
     EXPECT_EQ(census.Count(2, pgn), 0) << pgn;
     EXPECT_EQ(census.source[pgn], 0x1D) << pgn;
   }
-  EXPECT_NEAR(r.gnss_fixes, 5.0 * r.duration_s, 3.0);  // 5 Hz RTK fixes
-  EXPECT_NEAR(r.tracker_updates, 10.0 * r.duration_s, 10.0);  // one law step per position
-  EXPECT_NEAR(census.Count(1, 0x600), 100.0 * r.duration_s, 50.0);  // Target Angle at 100 Hz
+  EXPECT_NEAR(r.gnss_fixes, 5.0 * r.duration_s, k5HzCountTol);  // 5 Hz RTK fixes
+  EXPECT_NEAR(r.tracker_updates, 10.0 * r.duration_s, k10HzCountTol);  // one law step per position
+  EXPECT_NEAR(census.Count(1, 0x600), 100.0 * r.duration_s, k100HzCountTol);  // Target Angle at 100 Hz
   const auto te = Tracking(c, r);
   EXPECT_EQ(te.curve_samples, 0u);
   EXPECT_GT(te.rms_straight_m, 0.002);  // GNSS noise and field disturbances: never perfect
@@ -134,7 +149,7 @@ TEST(FieldSimulationTest, TheCylinderFeelsTheFieldLoadOfTheSpeedTableWhileItSlid
     ASSERT_GT(n, 100) << kmh << " km/h: too few steady-sliding samples";
     const double felt = sum / n;
     const double table = vehicle::SteeringLoadFromSpeed(kmh / 3.6);
-    EXPECT_NEAR(felt, table, 0.02 * table) << kmh << " km/h, " << n << " samples";
+    EXPECT_NEAR(felt, table, kFeltLoadRelTol * table) << kmh << " km/h, " << n << " samples";
   }
 }
 
@@ -150,7 +165,7 @@ TEST(FieldSimulationTest, GroundRoughnessVariesTheFieldLoadAboutTheTable) {
   for (double f : r.series.load_n) ss += (f - mean) * (f - mean);
   const double sd = std::sqrt(ss / static_cast<double>(r.series.load_n.size()));
   const double want = vehicle::SteeringLoadFromSpeed(2.0 / 3.6);
-  EXPECT_NEAR(mean, want, 0.06 * want);
+  EXPECT_NEAR(mean, want, kVariedLoadMeanRelTol * want);
   EXPECT_GT(sd, 0.04 * want);
   EXPECT_LT(sd, 0.2 * want);
 }
@@ -211,7 +226,7 @@ TEST(FieldSimulationTest, TheSteerReadyInterfaceTracksThePathToo) {
   const auto r = RunSimulation(c, observers);
   EXPECT_TRUE(r.path_completed);
   EXPECT_EQ(census.Count(1, 0x600), 0);
-  EXPECT_NEAR(census.Count(1, 44288u), 10.0 * r.duration_s, 10.0);
+  EXPECT_NEAR(census.Count(1, 44288u), 10.0 * r.duration_s, k10HzCountTol);
   EXPECT_LT(Tracking(c, r).rms_straight_m, 0.2);
 }
 
@@ -235,7 +250,7 @@ TEST(FieldSimulationTest, AnRtkOutageDegradesToFloatAndTheTrackingWithIt) {
   const auto r0 = RunSimulation(base);
   const auto r1 = RunSimulation(outage);
   EXPECT_EQ(r0.gnss_float_fixes, 0u);
-  EXPECT_NEAR(r1.gnss_float_fixes, 5.0 * 30.0, 3.0);
+  EXPECT_NEAR(r1.gnss_float_fixes, 5.0 * 30.0, k5HzCountTol);
   EXPECT_GT(Tracking(outage, r1).rms_straight_m, 2.0 * Tracking(base, r0).rms_straight_m);
 }
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/test/tolerances.h"
+
 #include <cmath>
 #include <random>
 
@@ -10,6 +12,9 @@
 
 namespace ehsteer::vehicle {
 namespace {
+
+/// A step along one axis seen on the other: the projection's rounding over 1 m
+constexpr double kCrossAxisTolM = 1e-6;
 
 // A field near Daegu, South Korea (project choice of test site).
 constexpr double kLat0Deg = 35.89;
@@ -21,9 +26,9 @@ constexpr double kMetresPerDegLat = 111'000.0;  // converts a lat/lon error to m
 TEST(LocalFrameTest, OriginMapsToZero) {
   const LocalFrame frame(kLat0Deg, kLon0Deg, kH0M);
   const Enu e = frame.Forward(kLat0Deg, kLon0Deg, kH0M);
-  EXPECT_NEAR(e.east_m, 0.0, 1e-9);
-  EXPECT_NEAR(e.north_m, 0.0, 1e-9);
-  EXPECT_NEAR(e.up_m, 0.0, 1e-9);
+  EXPECT_NEAR(e.east_m, 0.0, test::kClosedFormTol);
+  EXPECT_NEAR(e.north_m, 0.0, test::kClosedFormTol);
+  EXPECT_NEAR(e.up_m, 0.0, test::kClosedFormTol);
 }
 
 TEST(LocalFrameTest, RoundTripGeodeticToEnuAndBackIsWithinAMillimetre) {
@@ -56,7 +61,7 @@ TEST(LocalFrameTest, ALatitudeStepOf1e5DegreesIsAbout1Point11MetresNorth) {
   // Meridian arc at 35.9 deg N: 110.95 km per degree.
   constexpr double kStepTolM = 0.005;
   EXPECT_NEAR(e.north_m, 1.1095, kStepTolM);
-  EXPECT_NEAR(e.east_m, 0.0, 1e-6);
+  EXPECT_NEAR(e.east_m, 0.0, kCrossAxisTolM);
 }
 
 TEST(LocalFrameTest, ALongitudeStepPointsEast) {
@@ -64,7 +69,7 @@ TEST(LocalFrameTest, ALongitudeStepPointsEast) {
   const Enu e = frame.Forward(kLat0Deg, kLon0Deg + 1e-5, kH0M);
   EXPECT_GT(e.east_m, 0.85);
   EXPECT_LT(e.east_m, 0.95);
-  EXPECT_NEAR(e.north_m, 0.0, 1e-6);
+  EXPECT_NEAR(e.north_m, 0.0, kCrossAxisTolM);
 }
 
 TEST(LocalFrameTest, RejectsAnOriginLatitudeOutOfRange) {

@@ -11,6 +11,15 @@
 namespace ehsteer::vehicle {
 namespace {
 
+/// The float error's lag-1 autocorrelation against exp(-dt / tau)
+constexpr double kLag1CorrelationTol = 0.01;
+/// The autocorrelation at one correlation time: a long lag, fewer independent samples
+constexpr double kLongLagCorrelationTol = 0.15;
+/// A fix through lat/lon and back to the local frame
+constexpr double kGeodeticRoundTripTolM = 1e-6;
+/// The heading drift of 20 deg/h over 10 s: the random walk adds about 0.002 deg of scatter
+constexpr double kGyroDriftTolDeg = 0.01;
+
 constexpr TimeNs kTickNs = kNsPerMs;  // the test steps the sensors at 1 kHz
 constexpr double kStdRelTol = 0.08;   // 1000+ samples: std estimate good to a few percent
 constexpr double kMeanTolM = 0.003;
@@ -104,8 +113,8 @@ TEST(GnssReceiverTest, FloatErrorWandersSlowlyWithItsCorrelationTime) {
     }
     return sxy / sxx;
   };
-  EXPECT_NEAR(corr(1), std::exp(-0.2 / 20.0), 0.01);
-  EXPECT_NEAR(corr(100), std::exp(-1.0), 0.15);
+  EXPECT_NEAR(corr(1), std::exp(-0.2 / 20.0), kLag1CorrelationTol);
+  EXPECT_NEAR(corr(100), std::exp(-1.0), kLongLagCorrelationTol);
 }
 
 TEST(GnssReceiverTest, GeodeticOutputMatchesTheEnuOutputThroughTheFrame) {
@@ -114,8 +123,8 @@ TEST(GnssReceiverTest, GeodeticOutputMatchesTheEnuOutputThroughTheFrame) {
   const Collected c = RunReceiver(rx, {{100.0, 200.0, 3.0}, true}, kNsPerS);
   ASSERT_FALSE(c.fixes.empty());
   const Enu back = frame.Forward(c.fixes.front().geodetic);
-  EXPECT_NEAR(back.east_m, c.fixes.front().position.east_m, 1e-6);
-  EXPECT_NEAR(back.north_m, c.fixes.front().position.north_m, 1e-6);
+  EXPECT_NEAR(back.east_m, c.fixes.front().position.east_m, kGeodeticRoundTripTolM);
+  EXPECT_NEAR(back.north_m, c.fixes.front().position.north_m, kGeodeticRoundTripTolM);
 }
 
 TEST(GnssReceiverTest, SameSeedGivesTheSameFixes) {
@@ -185,7 +194,7 @@ TEST(InsHeadingTest, GnssAidingHoldsTheDriftAtBiasTimesTheTimeConstant) {
   InsHeading ins(p);
   for (TimeNs t = 0; t <= 600 * kNsPerS; t += 10 * kNsPerMs) ins.Step({0.3, 0.0}, t);
   // 20 deg/h x 10 s = 0.0556 deg (the ARW adds ~0.002 deg of scatter).
-  EXPECT_NEAR(RadToDeg(ins.sample().heading_error_rad), 20.0 / 3600.0 * 10.0, 0.01);
+  EXPECT_NEAR(RadToDeg(ins.sample().heading_error_rad), 20.0 / 3600.0 * 10.0, kGyroDriftTolDeg);
 }
 
 TEST(InsHeadingTest, RejectsANonFiniteBias) {

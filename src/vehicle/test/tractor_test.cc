@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "common/test/tolerances.h"
+
 #include <cmath>
 #include <vector>
 
@@ -10,6 +12,9 @@
 
 namespace ehsteer::vehicle {
 namespace {
+
+/// The load table interpolated half-way between two of its points
+constexpr double kTableTolN = 1e-6;
 
 constexpr double kPositionTolM = 1e-9;
 constexpr double kSmallStepTolM = 1e-6;
@@ -22,7 +27,7 @@ TEST(TractorTest, DrivesAStraightLineAlongItsHeading) {
   for (int i = 0; i < 100; ++i) ASSERT_TRUE(tractor.Step({2.0, 0.0}, 0.1));
   EXPECT_NEAR(tractor.state().x_m, 20.0 * std::cos(DegToRad(30.0)), kPositionTolM);
   EXPECT_NEAR(tractor.state().y_m, 20.0 * std::sin(DegToRad(30.0)), kPositionTolM);
-  EXPECT_NEAR(tractor.state().yaw_rad, DegToRad(30.0), 1e-12);
+  EXPECT_NEAR(tractor.state().yaw_rad, DegToRad(30.0), test::kRoundOffTol);
 }
 
 TEST(TractorTest, ConstantSteerDrivesACircleOfRadiusLOverTanDeltaThatClosesOnItself) {
@@ -33,7 +38,7 @@ TEST(TractorTest, ConstantSteerDrivesACircleOfRadiusLOverTanDeltaThatClosesOnIts
   const double period_s = 2.0 * kPi * radius / v;
   const int steps = 1000;
   Tractor tractor(p);
-  EXPECT_NEAR(tractor.TurningRadius(delta), radius, 1e-12);
+  EXPECT_NEAR(tractor.TurningRadius(delta), radius, test::kRoundOffTol);
   double max_dist_err = 0.0;
   for (int i = 0; i < steps; ++i) {
     ASSERT_TRUE(tractor.Step({v, delta}, period_s / steps));
@@ -44,7 +49,7 @@ TEST(TractorTest, ConstantSteerDrivesACircleOfRadiusLOverTanDeltaThatClosesOnIts
   EXPECT_LT(max_dist_err, kPositionTolM);
   EXPECT_NEAR(tractor.state().x_m, 0.0, kPositionTolM);
   EXPECT_NEAR(tractor.state().y_m, 0.0, kPositionTolM);
-  EXPECT_NEAR(tractor.state().yaw_rad, 0.0, 1e-9);
+  EXPECT_NEAR(tractor.state().yaw_rad, 0.0, test::kClosedFormTol);
 }
 
 TEST(TractorTest, OneLongStepEqualsManySmallSteps) {
@@ -55,7 +60,7 @@ TEST(TractorTest, OneLongStepEqualsManySmallSteps) {
   for (int i = 0; i < 5000; ++i) ASSERT_TRUE(many.Step(in, 0.001));
   EXPECT_NEAR(one.state().x_m, many.state().x_m, kSmallStepTolM);
   EXPECT_NEAR(one.state().y_m, many.state().y_m, kSmallStepTolM);
-  EXPECT_NEAR(one.state().yaw_rad, many.state().yaw_rad, 1e-9);
+  EXPECT_NEAR(one.state().yaw_rad, many.state().yaw_rad, test::kClosedFormTol);
 }
 
 TEST(TractorTest, SteerIsClampedToTheMechanicalLimit) {
@@ -81,8 +86,8 @@ TEST(TractorTest, AntennaSitsAheadOfTheRearAxleAlongTheHeading) {
   start.yaw_rad = kPi / 2.0;
   Tractor tractor(TractorParams{}, start);
   const Position3 a = tractor.AntennaPosition();
-  EXPECT_NEAR(a.x_m, 3.0, 1e-12);
-  EXPECT_NEAR(a.y_m, TractorParams{}.antenna_forward_m, 1e-12);
+  EXPECT_NEAR(a.x_m, 3.0, test::kRoundOffTol);
+  EXPECT_NEAR(a.y_m, TractorParams{}.antenna_forward_m, test::kRoundOffTol);
   EXPECT_EQ(a.z_m, TractorParams{}.antenna_height_m);
 }
 
@@ -149,7 +154,7 @@ TEST(SteeringLoadTest, MatchesTheFieldMeasurementsAtTheMeasuredSpeeds) {
 }
 
 TEST(SteeringLoadTest, IsLinearBetweenPointsHeldAbove3KmhAndSymmetricInReverse) {
-  EXPECT_NEAR(SteeringLoadFromSpeed(2.0 / 3.6), 0.5 * (1548.0 + 1165.0), 1e-6);
+  EXPECT_NEAR(SteeringLoadFromSpeed(2.0 / 3.6), 0.5 * (1548.0 + 1165.0), kTableTolN);
   EXPECT_NEAR(SteeringLoadFromSpeed(5.5 / 3.6), 1165.0, kLoadTolN);
   EXPECT_NEAR(SteeringLoadFromSpeed(-1.0 / 3.6), 1548.0, kLoadTolN);
   EXPECT_GT(SteeringLoadFromSpeed(20.0), kFrontAxleRaisedLoadN);
