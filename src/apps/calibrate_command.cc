@@ -149,12 +149,10 @@ int CalibrateCommand::Impl::Finish(const experiments::CalibrationResult& r, cons
 }
 
 int CalibrateCommand::Impl::RunTwin(std::ostream& o) {
-  experiments::Scenario sc = experiments::LoadScenario(scenario);
-  experiments::ApplySettings(sc, sets);
+  experiments::Scenario sc = experiments::LoadScenario(scenario, sets);
   experiments::Scenario check_sc;
   if (!no_check) {
-    check_sc = check.empty() ? sc : experiments::LoadScenario(check);
-    if (!check.empty()) experiments::ApplySettings(check_sc, sets);
+    check_sc = check.empty() ? sc : experiments::LoadScenario(check, sets);
   }
   experiments::TwinCalibrationOptions to;
   to.calibration = options;
@@ -195,9 +193,8 @@ int CalibrateCommand::Impl::RunTwin(std::ostream& o) {
 }
 
 int CalibrateCommand::Impl::RunCan(std::ostream& o) {
-  experiments::Scenario sc = config.empty() ? experiments::ParseScenario("", "built-in defaults")
-                                            : experiments::LoadScenario(config);
-  experiments::ApplySettings(sc, sets);
+  experiments::Scenario sc = config.empty() ? experiments::ParseScenario("", "built-in defaults", sets)
+                                            : experiments::LoadScenario(config, sets);
   std::string error;
   auto ch1 = can::OpenTransport(can1, &error);
   if (!ch1) ThrowConfigError("--can1", can1, error);

@@ -122,11 +122,7 @@ class LastBefore final : public can::FrameSink {
 }  // namespace
 
 // The process's configuration: the file, then every --set (validated once, after all).
-experiments::Scenario LoadConfig(const ProcessOptions& o) {
-  experiments::Scenario sc = experiments::LoadScenario(o.config);
-  experiments::ApplySettings(sc, o.sets);
-  return sc;
-}
+experiments::Scenario LoadConfig(const ProcessOptions& o) { return experiments::LoadScenario(o.config, o.sets); }
 
 int RunEcuProcess(const ProcessOptions& o, std::ostream& out) {
   CheckDuration(o.duration_s);

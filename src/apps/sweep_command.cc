@@ -29,8 +29,7 @@ bool SweepCommand::Selected() const { return cmd_->parsed(); }
 
 int SweepCommand::Run(std::ostream& out, std::ostream& err) const {
   using namespace experiments;
-  Scenario base = LoadScenario(file_);
-  ApplySettings(base, sets_);
+  Scenario base = LoadScenario(file_, sets_);
   SweepOptions o;
   for (const auto& g : grids_) o.axes.push_back(ParseGridAxis(g));
   o.shard = ParseShard(shard_);

@@ -173,8 +173,7 @@ int RunVt(const VtOptions& o, std::ostream& out) {
 int RunLive(const LiveOptions& o, std::ostream& out) {
   RequireInRange("--speed", o.speed, 0.05, 100.0);
   RequireInRange("--duration", o.duration_s, 0.0, 1e7);
-  experiments::Scenario sc = experiments::LoadScenario(o.scenario);
-  experiments::ApplySettings(sc, o.sets);
+  experiments::Scenario sc = experiments::LoadScenario(o.scenario, o.sets);
   if (sc.sim.system == sim::SteeringSystem::kEps) {
     ThrowConfigError(
         "system", "\"eps\"",

@@ -129,5 +129,38 @@ TEST(ScenarioKeysDocTest, EveryKeyIsInDocsScenarios) {
   EXPECT_TRUE(missing.empty()) << "undocumented keys: " << ::testing::PrintToString(missing);
 }
 
+// The file and its settings are validated once, together (issue 9): settings that only make
+// sense together apply; a setting that fails is reported against --set, a file that fails on its
+// own against the file even when settings come with it.
+std::string ErrorWithSettings(const std::string& text, const std::vector<std::string>& settings) {
+  try {
+    ParseScenario(text, "t.toml", settings);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ScenarioSettingsTest, SettingsApplyBeforeTheOneValidation) {
+  // duration_s 0.5 alone would end the run before the step's start at 1 s: only together valid.
+  const auto s = ParseScenario("name = \"x\"\n[target]\nkind = \"step\"\nstart_s = 1.0\n", "t.toml",
+                               {"duration_s=0.5", "target.start_s=0.2"});
+  EXPECT_EQ(s.sim.duration_s, 0.5);
+  EXPECT_EQ(s.sim.target.start_s, 0.2);
+}
+
+TEST(ScenarioSettingsTest, ASettingThatFailsIsReportedAgainstSetNotTheFile) {
+  const std::string e = ErrorWithSettings("name = \"x\"\n", {"sim.plant_step_s=0.004"});
+  EXPECT_NE(e.find("--set"), std::string::npos) << e;
+  EXPECT_NE(e.find("sim.plant_step_s"), std::string::npos) << e;
+  EXPECT_EQ(e.find("t.toml"), std::string::npos) << e;
+}
+
+TEST(ScenarioSettingsTest, AFileThatFailsOnItsOwnIsReportedAgainstTheFile) {
+  const std::string e = ErrorWithSettings("name = \"x\"\npump_flow_lpm = -3\n", {"duration_s=2"});
+  EXPECT_NE(e.find("t.toml"), std::string::npos) << e;
+  EXPECT_NE(e.find("pump_flow_lpm"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace ehsteer::experiments
