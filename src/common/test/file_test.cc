@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <unistd.h>
 
 #include "common/error.h"
 
@@ -29,7 +30,7 @@ TEST(ReadRegularFile, RefusesADeviceBeforeReadingIt) {
 }
 
 TEST(ReadRegularFile, RefusesADirectoryAndAMissingFile) {
-  const fs::path dir = fs::path(::testing::TempDir()) / "ehsteer_file_test_dir";
+  const fs::path dir = fs::path(::testing::TempDir()) / ("ehsteer_file_test_dir_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   EXPECT_EQ(MessageOf(dir.string(), 100),
             "scenario file = " + dir.string() + ": is a directory, not a regular file");
@@ -38,7 +39,7 @@ TEST(ReadRegularFile, RefusesADirectoryAndAMissingFile) {
 }
 
 TEST(ReadRegularFile, RefusesAFileAboveTheLimitAndReadsOneAtIt) {
-  const fs::path file = fs::path(::testing::TempDir()) / "ehsteer_file_test.txt";
+  const fs::path file = fs::path(::testing::TempDir()) / ("ehsteer_file_test_" + std::to_string(::getpid()) + ".txt");
   std::ofstream(file) << std::string(101, 'x');
   EXPECT_EQ(MessageOf(file.string(), 100),
             "scenario file = " + file.string() + ": is 101 bytes, more than the limit of 100 bytes");

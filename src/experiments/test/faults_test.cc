@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+#include <string>
 
 #include "can/frame_sink.h"
 #include "can/j1939.h"
@@ -64,7 +66,7 @@ TEST(FaultMatrix, ThePlausibilityCheckNeverFaultsOnTheEhpvFieldPathsAndTheLoaded
     EcuFaultWatch watch;
     RunOptions opt;
     opt.frame_sinks.push_back(&watch);
-    opt.out_dir = ::testing::TempDir() + "/plausibility-" + name;
+    opt.out_dir = ::testing::TempDir() + "/plausibility-" + std::to_string(::getpid()) + "-" + name;
     opt.plots = false;
     const RunOutput out = RunScenario(sc, opt);
     EXPECT_EQ(watch.faults, 0) << name << ": the ECU faulted at " << watch.first_s << " s";

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include "common/error.h"
 
@@ -28,7 +29,7 @@ class PlotTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) / "ehsteer_plot_test" / info->name();
+    dir_ = fs::path(::testing::TempDir()) / ("ehsteer_plot_test_" + std::to_string(::getpid())) / info->name();
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     csv_ = (dir_ / "run.csv").string();

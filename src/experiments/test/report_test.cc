@@ -9,6 +9,7 @@
 #include <limits>
 #include <string>
 #include <vector>
+#include <unistd.h>
 
 #include "common/error.h"
 
@@ -95,7 +96,7 @@ TEST(ReportTest, PageLoadsNoExternalResources) {
 }
 
 TEST(ReportTest, WriteHtmlReportWritesThePageToDisk) {
-  const auto dir = std::filesystem::path(::testing::TempDir()) / "ehsteer_report_test" / "nested";
+  const auto dir = std::filesystem::path(::testing::TempDir()) / ("ehsteer_report_test_" + std::to_string(::getpid())) / "nested";
   std::filesystem::remove_all(dir);
   const std::string path = (dir / "report.html").string();
   WriteHtmlReport(path, "HIL sine", TwoEntries(), Columns(), "");

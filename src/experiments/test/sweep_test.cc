@@ -8,6 +8,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "common/error.h"
 
@@ -94,7 +95,7 @@ TEST(SweepTest, BadGridsNameTheKeyAndTheValue) {
 TEST(SweepTest, ASmallRealSweepWritesOneRowPerRunWithItsMetrics) {
   Scenario s = LoadScenario(Thesis("hil-sine-p-dt-db-sf"));
   ApplySettings(s, {"duration_s=6", "controller.tau_dt_s=0.3"});
-  const std::string out = ::testing::TempDir() + "/ehsteer-sweep-test";
+  const std::string out = ::testing::TempDir() + "/ehsteer-sweep-test-" + std::to_string(::getpid());
   std::filesystem::remove_all(out);
   SweepOptions o;
   o.axes = {ParseGridAxis("pump_flow_lpm=6,19.3"), ParseGridAxis("controller.dead_band=false,true")};
