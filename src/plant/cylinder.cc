@@ -51,20 +51,32 @@ void Cylinder::Step(const CylinderInputs& in, double fluidity_ratio, double dt_s
     stiffness_a_ = bulk_modulus_pa_ / (params_.dead_volume_m3 + area_ * (half + s.position_m));
     stiffness_b_ = bulk_modulus_pa_ / (params_.dead_volume_m3 + area_ * (half - s.position_m));
   }
-  const double q_leak = params_.internal_leakage_m3_s_pa * fluidity_ratio * (s.p_a_pa - s.p_b_pa);
-  s.p_a_pa += stiffness_a_ * (in.q_a_m3_s - area_ * s.velocity_m_s - q_leak) * dt_s;
-  s.p_b_pa += stiffness_b_ * (in.q_b_m3_s + area_ * s.velocity_m_s + q_leak) * dt_s;
+  const double g_leak = params_.internal_leakage_m3_s_pa * fluidity_ratio;
+  const double q_leak = g_leak * (s.p_a_pa - s.p_b_pa);
+  const double ka_dt = stiffness_a_ * dt_s;
+  const double kb_dt = stiffness_b_ * dt_s;
+  // Linearly implicit in each chamber's own conductance (g = 0: explicit Euler).
+  s.p_a_pa += ka_dt * (in.q_a_m3_s - area_ * s.velocity_m_s - q_leak) / (1.0 + ka_dt * (in.g_a_m3_s_pa + g_leak));
+  s.p_b_pa += kb_dt * (in.q_b_m3_s + area_ * s.velocity_m_s + q_leak) / (1.0 + kb_dt * (in.g_b_m3_s_pa + g_leak));
   s.p_a_pa = Clamp(s.p_a_pa, 0.0, relief_pa_);
   s.p_b_pa = Clamp(s.p_b_pa, 0.0, relief_pa_);
 
   // Mechanics with the new pressures (semi-implicit Euler).
   double f_drive = (s.p_a_pa - s.p_b_pa) * area_;
+  double c_stop = 0.0;  // implicit end stop: its velocity-proportional part, on v_new
   const double over = std::fabs(s.position_m) - half;
   if (over > 0.0) {
     const double dir = Sign(s.position_m);
-    double f_stop = params_.end_stop_stiffness_n_m * over;
-    if (s.velocity_m_s * dir > 0.0) f_stop += params_.end_stop_damping_n_s_m * std::fabs(s.velocity_m_s);
-    f_drive -= dir * f_stop;
+    const bool into_stop = s.velocity_m_s * dir > 0.0;
+    if (in.implicit_end_stop) {
+      // F = -dir k (over + dir dt v') - c v' (damper while moving in): spring and damper on v'.
+      f_drive -= dir * params_.end_stop_stiffness_n_m * over;
+      c_stop = params_.end_stop_stiffness_n_m * dt_s + (into_stop ? params_.end_stop_damping_n_s_m : 0.0);
+    } else {
+      double f_stop = params_.end_stop_stiffness_n_m * over;
+      if (into_stop) f_stop += params_.end_stop_damping_n_s_m * std::fabs(s.velocity_m_s);
+      f_drive -= dir * f_stop;
+    }
   }
   // Seal friction grows with the pressure the seals are pressed by.
   const double f_pressure = params_.pressure_friction_n_per_pa * (s.p_a_pa + s.p_b_pa);
@@ -86,7 +98,7 @@ void Cylinder::Step(const CylinderInputs& in, double fluidity_ratio, double dt_s
   const double stribeck = vs * vs < 16.0 ? std::exp(-vs * vs) : 0.0;
   const double f_dry = dir * (f_coulomb + (f_static - f_coulomb) * stribeck);
   // Implicit in the velocity-proportional terms: b v_new + k |v| v_new.
-  const double c = params_.viscous_n_s_m + in.load_quadratic_n_s2_m2 * std::fabs(v);
+  const double c = params_.viscous_n_s_m + in.load_quadratic_n_s2_m2 * std::fabs(v) + c_stop;
   double v_new = (v + dt_s / m * (f_drive - f_dry)) / (1.0 + dt_s / m * c);
   if (v_new * dir < 0.0) v_new = 0.0;  // friction cannot reverse the motion: stop and stick
   s.velocity_m_s = v_new;

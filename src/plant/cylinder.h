@@ -15,6 +15,12 @@
 //   end stops at +-L/2: stiff spring-damper.
 // Pressures are held in [0, relief]: anti-cavitation and relief valves of the circuit.
 // Velocity-proportional forces (viscous, load) are integrated implicitly: they are stiff.
+// Step (docs/plant.md, Integration): the pressures first, with the start-of-step velocity,
+// linearly implicit in the valves' port conductances g = -dq/dp (one Newton step of backward
+// Euler with the analytical diagonal Jacobian; g = 0 is explicit Euler):
+//   p_a' = p_a + dt K_a f_a / (1 + dt K_a (g_a + G_i)),  K_a = beta / V_A, f_a = dp_a/dt / K_a
+// then the velocity with the new pressures (semi-implicit Euler); with implicit_end_stop the
+// stop's spring and damper act on the new velocity: F_stop = k (over + dt v') + c v'.
 #pragma once
 
 #include <limits>
@@ -49,6 +55,11 @@ struct CylinderInputs {
   /// tyres) [N]: break-away and sliding levels, added to the cylinder's own seal friction.
   double extra_static_n = 0.0;
   double extra_coulomb_n = 0.0;
+  /// -dq_a/dp_a, -dq_b/dp_b of the valves' ports [m3/(s Pa)], >= 0 (0: explicit pressures).
+  double g_a_m3_s_pa = 0.0;
+  double g_b_m3_s_pa = 0.0;
+  /// End-stop spring and damper implicit in the velocity (stable at any step).
+  bool implicit_end_stop = false;
 };
 
 struct CylinderState {

@@ -87,6 +87,8 @@ EhpvFlows Ehpv::Flows(const Oil& oil, double pump_flow_m3_s, double p_a_pa, doub
     f.q_b_m3_s = -leak_g * (p_b_pa - p_tank_pa);
     f.q_bypass_m3_s = sup.q_bypass_m3_s;
     f.supply_pressure_pa = sup.p_pump_pa;
+    f.g_a_m3_s_pa = leak_g;
+    f.g_b_m3_s_pa = leak_g;
     return f;
   }
   const bool extend = spool_ > 0.0;
@@ -108,12 +110,19 @@ EhpvFlows Ehpv::Flows(const Oil& oil, double pump_flow_m3_s, double p_a_pa, doub
   f.q_bypass_m3_s = sup.q_bypass_m3_s;
   f.supply_pressure_pa = sup.p_pump_pa;
   f.p_ls_pa = sup.p_ls_pa;
+  const double g_in = sup.g_in_m3_s_pa;
+  const double g_out =
+      oil.OrificeConductance(cd_, params_.meter_out_area_ratio * area_in, p_out - p_tank_pa) + leak_g;
   if (extend) {
     f.q_a_m3_s = q_in + leak_in;
     f.q_b_m3_s = -q_out - leak_out;
+    f.g_a_m3_s_pa = g_in;
+    f.g_b_m3_s_pa = g_out;
   } else {
     f.q_b_m3_s = q_in + leak_in;
     f.q_a_m3_s = -q_out - leak_out;
+    f.g_b_m3_s_pa = g_in;
+    f.g_a_m3_s_pa = g_out;
   }
   return f;
 }

@@ -17,6 +17,8 @@
 //             compensator holds dp_c while the supply allows it; Q_in <= Q_pump, p_P <= relief;
 //             Q_out = Cd A_out sqrt(2 (P_return_chamber - P_tank) / rho).
 //   leakage : laminar, G_leak * (eta0/eta) * dp, from the supply to each work port and tank.
+//   conductances g = -dq/dp of each work port (meter-in from the PVP solve, meter-out orifice,
+//             leakage to tank), for the cylinder's linearly implicit pressure step.
 // Theory and calibration: docs/plant.md.
 #pragma once
 
@@ -64,6 +66,10 @@ struct EhpvFlows {
   double q_bypass_m3_s = 0.0;    ///< surplus the PVP passes on to the hydrostatic valve
   double supply_pressure_pa = 0.0;  ///< pump pressure p_P set by the PVP
   double p_ls_pa = 0.0;          ///< load-sensing pressure (0 with the spool in neutral)
+  /// -dq_a/dp_a and -dq_b/dp_b [m3/(s Pa)], >= 0: the work ports' conductances for the
+  /// linearly implicit chamber-pressure step (cylinder.h).
+  double g_a_m3_s_pa = 0.0;
+  double g_b_m3_s_pa = 0.0;
 };
 
 class Ehpv {

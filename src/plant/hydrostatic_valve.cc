@@ -80,15 +80,44 @@ double EpsMotor::Step(double torque_cmd_nm, double omega_motor_rad_s, double dt_
   const double u_free = kp_v_per_a_ * e + integral_v_ + back_emf;  // back-EMF feedforward
   const double u_max = params_.supply_voltage_v;
   u_v_ = Clamp(u_free, -u_max, u_max);
+  if (dt_s != decay_dt_s_) CacheStep(dt_s);  // the step is fixed in a run: once per run
+  if (params_.exact_current_loop && u_v_ == u_free) {
+    // Unsaturated: the closed PI loop, exact over the step (the back EMF cancels).
+    const double i0 = i_a_;
+    const double x0 = integral_v_;
+    i_a_ = phi_[0][0] * i0 + phi_[0][1] * x0 + gamma_[0] * i_ref;
+    integral_v_ = phi_[1][0] * i0 + phi_[1][1] * x0 + gamma_[1] * i_ref;
+    return kt_ * i_a_;
+  }
   // Anti-windup: integrate only while the voltage is free or the error unwinds it.
   if (u_v_ == u_free || e * u_free < 0.0) integral_v_ += ki_v_per_a_s_ * e * dt_s;
   // The winding, exact over the step for a held voltage and speed.
-  if (dt_s != decay_dt_s_) {  // the step is fixed in a run: one exp per run, not per step
-    decay_dt_s_ = dt_s;
-    decay_ = std::exp(-dt_s / tau_e_s_);
-  }
   i_a_ = decay_ * i_a_ + (1.0 - decay_) * (u_v_ - back_emf) / r_ohm_;
   return kt_ * i_a_;
+}
+
+void EpsMotor::CacheStep(double dt_s) {
+  decay_dt_s_ = dt_s;
+  decay_ = std::exp(-dt_s / tau_e_s_);
+  // e^{M t} = f0 1 + f1 M for M with eigenvalues l1 = -w_c, l2 = -R/L (Sylvester):
+  // f1 = (e^{l1 t} - e^{l2 t}) / (l1 - l2) = e^{l2 t} expm1((l1 - l2) t) / (l1 - l2) (t e^{l2 t}
+  // when they coincide), f0 = e^{l2 t} - l2 f1.
+  const double l_h = params_.InductanceH();
+  const double w_c = kp_v_per_a_ / l_h;
+  const double l1 = -w_c;
+  const double l2 = -r_ohm_ / l_h;
+  const double e2 = std::exp(l2 * dt_s);
+  const double d = l1 - l2;
+  const double f1 = std::fabs(d * dt_s) > 1e-12 ? e2 * std::expm1(d * dt_s) / d : dt_s * e2;
+  const double f0 = e2 - l2 * f1;
+  const double m[2][2] = {{-(w_c + r_ohm_ / l_h), 1.0 / l_h}, {-r_ohm_ * w_c, 0.0}};
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) phi_[r][c] = (r == c ? f0 : 0.0) + f1 * m[r][c];
+  }
+  // Gamma = M^-1 (Phi - 1) B. The steady state of the loop is i = i_ref, I = R i_ref (M x* = -B
+  // i_ref), so Gamma i_ref = (1 - Phi) x*: exact for a held i_ref.
+  const double xs[2] = {1.0, r_ohm_};
+  for (int r = 0; r < 2; ++r) gamma_[r] = xs[r] - (phi_[r][0] * xs[0] + phi_[r][1] * xs[1]);
 }
 
 void HydrostaticValveParams::Validate() const {
@@ -157,6 +186,7 @@ HydrostaticFlows HydrostaticValve::Flows(const Oil& oil, double supply_m3_s, dou
   const double p_ret = to_a ? p_b_pa : p_a_pa;
   double ps = 0.0;
   double q_m = 0.0;
+  double g_cyl = 0.0;  // -dQ_m/dP_cyl
   if (b <= 0.0 || q <= 0.0) {
     ps = a > 0.0 ? (q / a) * (q / a) : relief_pa;
   } else if (a * std::sqrt(p_cyl) >= q) {
@@ -165,22 +195,32 @@ HydrostaticFlows HydrostaticValve::Flows(const Oil& oil, double supply_m3_s, dou
     const double u = SolveSupplyRoot(a, b, q, p_cyl);
     ps = u * u;
     q_m = std::max(0.0, q - a * u);
+    // a u + b s = q with s = sqrt(u^2 - P_cyl): du/dP_cyl = b / (2 (a s + b u)), dQ_m = -a du.
+    const double s_root = q_m / b;
+    g_cyl = a * b / (2.0 * (a * s_root + b * u));
   }
   if (ps > relief_pa) {  // relief opens: the metering flow is limited by the relief pressure
     ps = relief_pa;
     q_m = b > 0.0 && relief_pa > p_cyl ? std::min(q, b * std::sqrt(relief_pa - p_cyl)) : 0.0;
+    g_cyl = q_m > 0.0 && q_m < q ? 0.5 * b * b / q_m : 0.0;  // b / (2 sqrt(relief - P_cyl))
   }
   f.supply_pressure_pa = ps;
   if (meter_frac <= 0.0) return f;  // non-load-reaction: cylinder ports blocked in neutral
-  const double q_ret = oil.OrificeFlow(cd, meter_frac * p.metering_area_max_mm2 * 1e-6, p_ret);
+  const double area_ret = meter_frac * p.metering_area_max_mm2 * 1e-6;
+  const double q_ret = oil.OrificeFlow(cd, area_ret, p_ret);
+  const double g_ret = oil.OrificeConductance(cd, area_ret, p_ret);
   if (to_a) {
     f.q_a_m3_s = q_m;
     f.q_b_m3_s = -q_ret;
     f.metering_flow_m3_s = q_m;
+    f.g_a_m3_s_pa = g_cyl;
+    f.g_b_m3_s_pa = g_ret;
   } else {
     f.q_b_m3_s = q_m;
     f.q_a_m3_s = -q_ret;
     f.metering_flow_m3_s = -q_m;
+    f.g_b_m3_s_pa = g_cyl;
+    f.g_a_m3_s_pa = g_ret;
   }
   return f;
 }

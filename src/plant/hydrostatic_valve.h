@@ -13,6 +13,10 @@
 //           Kp_i = L w_c, Ki_i = R w_c (its zero cancels the winding's pole: closed loop 1/(1 + s/w_c))
 //           L di/dt = u - R i - Kt omega_mot     (back EMF: the torque-speed line emerges)
 //           T_m = Kt i
+//   step:   with the voltage unsaturated at the start of the step and omega held, x = (i, I) obeys
+//           dx/dt = M x + B i_ref,  M = [[-(w_c + R/L), 1/L], [-R w_c, 0]],  B = (w_c, R w_c):
+//           x' = e^{M dt} x + M^-1 (e^{M dt} - 1) B i_ref, exact (eigenvalues -w_c, -R/L);
+//           saturated: u = +-U held, i exact for the winding, I frozen (anti-windup)
 // Mechanics, column side (J_g = N^2 J_rotor, delta = theta_g - theta_c, 2 beta = backlash):
 //   J_g domega_g/dt = N eta T_m - T_link - b_g omega_g
 //   T_link = k (delta - beta sign(delta)) + c (omega_g - omega_c)   if |delta| > beta, else 0;
@@ -25,6 +29,9 @@
 //                non-load-reaction), opening linearly to A_m_max at phi_max
 //   supply node: Q_s = Cd A_bp sqrt(2 P_s / rho) + Cd A_m sqrt(2 (P_s - P_cyl) / rho)
 //   rotor:       dtheta_m/dt = Q_m / D,  D = 120 cc/rev (positive displacement)
+//   conductances for the cylinder's pressure step: fed port -dQ_m/dP_cyl = a b / (2 (a s + b u))
+//   (u = sqrt(P_s), s = sqrt(P_s - P_cyl), a, b the bypass and metering Cd A sqrt(2/rho));
+//   return port dQ_ret/dP_ret (the orifice's).
 // Step is semi-implicit: the link spring and dampers implicit (stable for any stiffness),
 // Coulomb friction explicit with Karnopp stiction; no allocation, no I/O.
 #pragma once
@@ -47,6 +54,9 @@ struct EpsMotorParams {
   double rotor_inertia_kg_m2 = 0.706e-5;
   double electrical_time_constant_s = 1.0e-3;  ///< L / R
   double current_loop_bandwidth_hz = 300.0;    ///< the drive's current regulator
+  /// Integrate the unsaturated PI current loop exactly over the step (its 2x2 matrix
+  /// exponential, eigenvalues -w_c and -R/L); false: explicit integral (stable for small steps only).
+  bool exact_current_loop = true;
 
   void Validate() const;
   double TorqueConstantNmPerA() const;      ///< Kt = U / omega_nl
@@ -76,8 +86,11 @@ class EpsMotor {
   double i_a_ = 0.0;
   double u_v_ = 0.0;
   double integral_v_ = 0.0;
-  double decay_dt_s_ = -1.0;  // exp(-dt / tau_e) cached for this step size
+  double decay_dt_s_ = -1.0;  // exp(-dt / tau_e) and the loop's transition, for this step size
   double decay_ = 0.0;
+  double phi_[2][2] = {{0.0, 0.0}, {0.0, 0.0}};  // e^{M dt}
+  double gamma_[2] = {0.0, 0.0};                 // M^-1 (e^{M dt} - 1) B
+  void CacheStep(double dt_s);
 };
 
 struct HydrostaticValveParams {
@@ -112,6 +125,9 @@ struct HydrostaticFlows {
   double q_b_m3_s = 0.0;
   double supply_pressure_pa = 0.0;
   double metering_flow_m3_s = 0.0;  ///< signed: + towards chamber A
+  /// -dq_a/dp_a, -dq_b/dp_b [m3/(s Pa)], >= 0 (0 inside the overlap: ports blocked).
+  double g_a_m3_s_pa = 0.0;
+  double g_b_m3_s_pa = 0.0;
 };
 
 struct TwoMassStep;  // one step of the gear and column rates (hydrostatic_valve.cc)

@@ -8,6 +8,7 @@
 //   Q          = Cd * A * sqrt(2 |dp| / rho) * sign(dp)              turbulent orifice flow
 // Below dp_laminar_pa the orifice law is replaced by its secant (linear in dp), which keeps the
 // flow continuous and the conductance finite at dp -> 0 (the physical laminar regime).
+//   G = dQ/d(dp) = k / (2 sqrt|dp|) (turbulent), k / sqrt(dp_laminar) (secant)   conductance
 #pragma once
 
 #include <cmath>
@@ -56,6 +57,15 @@ class Oil {
     const double adp = std::fabs(dp_pa);
     if (adp >= params_.dp_laminar_pa) return std::copysign(k * std::sqrt(adp), dp_pa);
     return k * dp_pa * inv_sqrt_dp_laminar_;
+  }
+  /// dQ/d(dp) of OrificeFlow [m3/(s Pa)], >= 0: k / (2 sqrt|dp|) on the turbulent branch, the
+  /// secant k / sqrt(dp_lam) below dp_lam (what the linearly implicit pressure step divides by).
+  double OrificeConductance(double cd, double area_m2, double dp_pa) const {
+    if (area_m2 <= 0.0) return 0.0;
+    const double k = cd * area_m2 * sqrt_2_over_rho_;
+    const double adp = std::fabs(dp_pa);
+    if (adp >= params_.dp_laminar_pa) return 0.5 * k / std::sqrt(adp);
+    return k * inv_sqrt_dp_laminar_;
   }
 
  private:

@@ -53,6 +53,9 @@ struct SupplyState {
   double p_pump_pa = 0.0;
   double p_ls_pa = 0.0;         ///< load-sensing pressure (0: spool in neutral, LS drained)
   double dp_spool_pa = 0.0;     ///< drop across the meter-in edge
+  /// -dQ_in/dp_load [m3/(s Pa)], >= 0: how the meter-in flow falls as the fed chamber's pressure
+  /// rises (0 where the PVP's load sensing or the compensator holds the drop, or the pump limits).
+  double g_in_m3_s_pa = 0.0;
 };
 
 /// Delivered gear-pump flow [m3/s] for the ideal flow V n at pump pressure p_P (never < 0).
@@ -102,20 +105,25 @@ inline SupplyState SolveOpenCentreSupply(const PvpParams& pvp, double q_pump_m3_
   const double c_neutral = p_down_pa + pvp.neutral_pressure_pa - p_load_pa;
   double q = q_ls;
   double dp = pvp.margin_pa + k_m * (qp - q_ls);  // the drop at the fixed point: no division
+  double g_in = 0.0;  // the LS branch's drop does not depend on p_load
   if (c_neutral + k_n * (qp - q_ls) > dp) {
     const double q_n = pump_detail::EdgeFixedPoint(k_edge, c_neutral, k_n, qp);
     if (q_n > q) {
       q = q_n;
       dp = c_neutral + k_n * (qp - q_n);
+      // Q^2 + K^2 k_n Q = K^2 (c + k_n Qp), dc/dp_load = -1:  -dQ/dp_load = K^2 / (2 Q + K^2 k_n).
+      g_in = k_edge * k_edge / (2.0 * q_n + k_edge * k_edge * k_n);
     }
   }
   if (q > qp) {  // pump-limited: the bypass has closed, the spool sets the pump pressure
     q = qp;
     dp = (qp / k_edge) * (qp / k_edge);
+    g_in = 0.0;
   }
   if (p_load_pa + dp > relief_pa) {
     dp = std::max(0.0, relief_pa - p_load_pa);
     q = k_edge * std::sqrt(dp);
+    g_in = dp > 0.0 ? 0.5 * k_edge / std::sqrt(dp) : 0.0;
   }
   s.p_ls_pa = p_load_pa;
   if (compensated) {
@@ -131,6 +139,7 @@ inline SupplyState SolveOpenCentreSupply(const PvpParams& pvp, double q_pump_m3_
   s.q_in_m3_s = q;
   s.q_bypass_m3_s = qp - q;
   s.dp_spool_pa = dp;
+  s.g_in_m3_s_pa = g_in;
   s.p_pump_pa = std::min(relief_pa, p_load_pa + dp);
   return s;
 }

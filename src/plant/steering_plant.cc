@@ -15,15 +15,22 @@ const SteeringPlantParams& Validated(const SteeringPlantParams& p) {
   p.geometry.Validate(0.5 * p.cylinder.stroke_m);
   return p;
 }
+// The hydrostatic valve's parameters for the scheme: the explicit one integrates the EPS
+// current loop's integral explicitly, as before.
+HydrostaticValveParams ForScheme(HydrostaticValveParams h, IntegrationScheme scheme) {
+  h.motor.exact_current_loop = h.motor.exact_current_loop && scheme == IntegrationScheme::kLinearlyImplicit;
+  return h;
+}
 }  // namespace
 
 SteeringPlant::SteeringPlant(const SteeringPlantParams& params)
     : params_(Validated(params)),
       oil_(params.oil),
       ehpv_(params.ehpv),
-      hydrostatic_(params.hydrostatic),
+      hydrostatic_(ForScheme(params.hydrostatic, params.scheme)),
       cylinder_(params.cylinder, params.oil.bulk_modulus_pa, params.pump.relief_pressure_pa),
-      sensor_(params.sensor, params.geometry) {}
+      sensor_(params.sensor, params.geometry),
+      implicit_(params.scheme == IntegrationScheme::kLinearlyImplicit) {}
 
 void SteeringPlant::SetAngle(double angle_deg) {
   auto& s = cylinder_.mutable_state();
@@ -58,6 +65,11 @@ const SteeringPlantOutputs& SteeringPlant::Step(const SteeringPlantInputs& in, T
   ci.load_quadratic_n_s2_m2 = std::max(0.0, in.load_quadratic_n_s2_m2);
   ci.extra_static_n = std::max(0.0, in.extra_static_n);
   ci.extra_coulomb_n = std::max(0.0, in.extra_coulomb_n);
+  if (implicit_) {
+    ci.g_a_m3_s_pa = ef.g_a_m3_s_pa + hf.g_a_m3_s_pa;
+    ci.g_b_m3_s_pa = ef.g_b_m3_s_pa + hf.g_b_m3_s_pa;
+    ci.implicit_end_stop = true;
+  }
   cylinder_.Step(ci, oil_.fluidity_ratio(), dt_s);
 
   const CylinderState& s = cylinder_.state();

@@ -13,6 +13,12 @@
 // all of Q_P to the hydrostatic valve, p_P = its supply pressure. Both valves' work ports are
 // teed to the cylinder chambers. Flows are evaluated with the pressures at the start of the
 // step; the cylinder then integrates pressures and motion (semi-implicit Euler).
+// Integration schemes (docs/plant.md, Integration):
+//   kLinearlyImplicit (default): chamber pressures linearly implicit in both valves' port
+//     conductances g = -dq/dp (cylinder.h), end stop implicit, EPS current loop exact;
+//     accurate and stable at a 1 ms step.
+//   kExplicit: the pressures explicit, the end stop explicit, the EPS current integral explicit
+//     (the scheme before; kept as the baseline of the step-size study, needs <= 0.2 ms).
 // Step does no I/O and allocates nothing.
 #pragma once
 
@@ -30,7 +36,10 @@
 
 namespace ehsteer::plant {
 
+enum class IntegrationScheme { kLinearlyImplicit, kExplicit };
+
 struct SteeringPlantParams {
+  IntegrationScheme scheme = IntegrationScheme::kLinearlyImplicit;
   OilParams oil;
   PumpParams pump;
   EhpvParams ehpv;
@@ -100,6 +109,7 @@ class SteeringPlant {
   double pump_flow_lpm_ = -1.0;         // input of the cached ideal flow
   double q_ideal_m3_s_ = 0.0;
   double angle_position_m_ = std::numeric_limits<double>::quiet_NaN();  // of out_.angle_deg
+  bool implicit_ = true;  // params_.scheme == kLinearlyImplicit
 };
 
 }  // namespace ehsteer::plant
