@@ -53,11 +53,15 @@ void Cylinder::Step(const CylinderInputs& in, double fluidity_ratio, double dt_s
   }
   const double g_leak = params_.internal_leakage_m3_s_pa * fluidity_ratio;
   const double q_leak = g_leak * (s.p_a_pa - s.p_b_pa);
-  const double ka_dt = stiffness_a_ * dt_s;
-  const double kb_dt = stiffness_b_ * dt_s;
-  // Linearly implicit in each chamber's own conductance (g = 0: explicit Euler).
-  s.p_a_pa += ka_dt * (in.q_a_m3_s - area_ * s.velocity_m_s - q_leak) / (1.0 + ka_dt * (in.g_a_m3_s_pa + g_leak));
-  s.p_b_pa += kb_dt * (in.q_b_m3_s + area_ * s.velocity_m_s + q_leak) / (1.0 + kb_dt * (in.g_b_m3_s_pa + g_leak));
+  if (in.linearly_implicit) {  // in each chamber's own conductance, valves' and leakage's
+    const double ka_dt = stiffness_a_ * dt_s;
+    const double kb_dt = stiffness_b_ * dt_s;
+    s.p_a_pa += ka_dt * (in.q_a_m3_s - area_ * s.velocity_m_s - q_leak) / (1.0 + ka_dt * (in.g_a_m3_s_pa + g_leak));
+    s.p_b_pa += kb_dt * (in.q_b_m3_s + area_ * s.velocity_m_s + q_leak) / (1.0 + kb_dt * (in.g_b_m3_s_pa + g_leak));
+  } else {  // explicit Euler
+    s.p_a_pa += stiffness_a_ * (in.q_a_m3_s - area_ * s.velocity_m_s - q_leak) * dt_s;
+    s.p_b_pa += stiffness_b_ * (in.q_b_m3_s + area_ * s.velocity_m_s + q_leak) * dt_s;
+  }
   s.p_a_pa = Clamp(s.p_a_pa, 0.0, relief_pa_);
   s.p_b_pa = Clamp(s.p_b_pa, 0.0, relief_pa_);
 
@@ -68,7 +72,7 @@ void Cylinder::Step(const CylinderInputs& in, double fluidity_ratio, double dt_s
   if (over > 0.0) {
     const double dir = Sign(s.position_m);
     const bool into_stop = s.velocity_m_s * dir > 0.0;
-    if (in.implicit_end_stop) {
+    if (in.linearly_implicit) {
       // F = -dir k (over + dir dt v') - c v' (damper while moving in): spring and damper on v'.
       f_drive -= dir * params_.end_stop_stiffness_n_m * over;
       c_stop = params_.end_stop_stiffness_n_m * dt_s + (into_stop ? params_.end_stop_damping_n_s_m : 0.0);
@@ -104,7 +108,8 @@ void Cylinder::Step(const CylinderInputs& in, double fluidity_ratio, double dt_s
   s.velocity_m_s = v_new;
   s.friction_force_n = f_dry + params_.viscous_n_s_m * v_new;
   s.load_force_n = in.load_quadratic_n_s2_m2 * std::fabs(v) * v_new;
-  s.position_m += v_new * dt_s;
+  // Position: trapezoidal in the velocity (second order) in the linearly implicit scheme.
+  s.position_m += (in.linearly_implicit ? 0.5 * (v + v_new) : v_new) * dt_s;
 }
 
 }  // namespace ehsteer::plant

@@ -19,7 +19,7 @@
 // linearly implicit in the valves' port conductances g = -dq/dp (one Newton step of backward
 // Euler with the analytical diagonal Jacobian; g = 0 is explicit Euler):
 //   p_a' = p_a + dt K_a f_a / (1 + dt K_a (g_a + G_i)),  K_a = beta / V_A, f_a = dp_a/dt / K_a
-// then the velocity with the new pressures (semi-implicit Euler); with implicit_end_stop the
+// then the velocity with the new pressures (semi-implicit Euler); with linearly_implicit the
 // stop's spring and damper act on the new velocity: F_stop = k (over + dt v') + c v'.
 #pragma once
 
@@ -59,7 +59,7 @@ struct CylinderInputs {
   double g_a_m3_s_pa = 0.0;
   double g_b_m3_s_pa = 0.0;
   /// End-stop spring and damper implicit in the velocity (stable at any step).
-  bool implicit_end_stop = false;
+  bool linearly_implicit = false;
 };
 
 struct CylinderState {

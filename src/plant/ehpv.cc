@@ -36,8 +36,15 @@ void Ehpv::Step(double command, bool block, TimeNs now, double dt_s) {
     // Blocked or in neutral and settled (every step of an EPS run): the general step below
     // ends with spool_ = applied_command_ and changes nothing else.
     spool_ = applied_command_;
+    flow_spool_ = spool_;
     return;
   }
+  const double start = spool_;
+  StepSpool(u, now, dt_s);
+  flow_spool_ = exact_actuator_ ? 0.5 * (start + spool_) : spool_;
+}
+
+void Ehpv::StepSpool(double u, TimeNs now, double dt_s) {
   // The actuator reacts to a command after its reaction delay: queue changes only.
   if (u != last_command_) {
     last_command_ = u;
@@ -59,8 +66,23 @@ void Ehpv::Step(double command, bool block, TimeNs now, double dt_s) {
   if (std::fabs(error) <= 0.5 * params_.hysteresis_frac && applied_command_ != 0.0) return;
   const bool outward = error * spool_ > 0.0 || spool_ == 0.0;
   const double rate_limit = outward ? outward_rate_ : inward_rate_;
-  const double rate = Clamp(error / params_.loop_time_constant_s, -rate_limit, rate_limit);
+  const double tau = params_.loop_time_constant_s;
+  const double rate = Clamp(error / tau, -rate_limit, rate_limit);
   double next = spool_ + rate * dt_s;
+  if (exact_actuator_) {
+    // Exact over the step: rate-limited until |error| = r tau, then the lag's exponential.
+    if (dt_s != decay_dt_s_) {
+      decay_dt_s_ = dt_s;
+      decay_ = std::exp(-dt_s / tau);
+    }
+    const double dir = Sign(error);
+    const double t_limited = (std::fabs(error) - rate_limit * tau) / rate_limit;
+    if (t_limited <= 0.0) {
+      next = applied_command_ - error * decay_;
+    } else if (t_limited < dt_s) {
+      next = applied_command_ - dir * rate_limit * tau * std::exp(-(dt_s - t_limited) / tau);
+    }
+  }
   // The centring spring returns the spool to neutral exactly when commanded to neutral.
   if ((error > 0.0 && next > applied_command_) || (error < 0.0 && next < applied_command_)) {
     next = applied_command_;
@@ -73,7 +95,7 @@ EhpvFlows Ehpv::Flows(const Oil& oil, double pump_flow_m3_s, double p_a_pa, doub
                       double p_tank_pa, double p_down_pa, double relief_pa) const {
   EhpvFlows f;
   const double leak_g = params_.leakage_m3_s_pa * oil.fluidity_ratio();
-  const double s = std::fabs(spool_);
+  const double s = std::fabs(flow_spool_);
   if (s != area_spool_) {  // the spool often holds still between commands: look up on change
     area_spool_ = s;
     area_m2_ = s > params_.overlap_frac ? params_.metering_area_mm2(s) * 1e-6 : 0.0;
@@ -91,7 +113,7 @@ EhpvFlows Ehpv::Flows(const Oil& oil, double pump_flow_m3_s, double p_a_pa, doub
     f.g_b_m3_s_pa = leak_g;
     return f;
   }
-  const bool extend = spool_ > 0.0;
+  const bool extend = flow_spool_ > 0.0;
   const double p_in = extend ? p_a_pa : p_b_pa;
   const double p_out = extend ? p_b_pa : p_a_pa;
   if (cd_generation_ != oil.generation()) {  // Cd at the nominal margin, per temperature

@@ -84,7 +84,13 @@ class Ehpv {
                   double p_tank_pa, double p_down_pa, double relief_pa) const;
 
   double spool() const { return spool_; }
-  void set_spool(double s) { spool_ = s; }
+  /// The spool position the flows are evaluated at: the step's end (explicit scheme) or, with
+  /// the exact actuator, the mean of its start and end (second order in the spool's motion).
+  double flow_spool() const { return flow_spool_; }
+  /// Exact actuator step (rate limit then the lag's exponential, flows at the midpoint spool)
+  /// instead of explicit Euler: the linearly implicit plant scheme (steering_plant.h).
+  void set_exact_actuator(bool on) { exact_actuator_ = on; }
+  void set_spool(double s) { spool_ = flow_spool_ = s; }
   const EhpvParams& params() const { return params_; }
 
  private:
@@ -92,8 +98,13 @@ class Ehpv {
     TimeNs at = 0;
     double command = 0.0;
   };
+  void StepSpool(double u, TimeNs now, double dt_s);
   EhpvParams params_;
   double spool_ = 0.0;
+  double flow_spool_ = 0.0;
+  bool exact_actuator_ = false;
+  double decay_dt_s_ = -1.0;  // exp(-dt / tau_loop) for this step size
+  double decay_ = 0.0;
   double applied_command_ = 0.0;
   std::array<Pending, 64> pending_{};
   int pending_head_ = 0;

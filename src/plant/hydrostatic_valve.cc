@@ -285,7 +285,8 @@ void HydrostaticValve::Step(double motor_torque_cmd_nm, double metering_flow_m3_
   m.j_g = gear_inertia_;
   m.j_c = p.column_inertia_kg_m2;
   m.b_g = p.gear_damping_nm_s_rad;
-  m.b_c = p.column_damping_nm_s_rad;
+  // Implicit springs: k_s (phi + dt w_c') = k_s phi + (k_s dt) w_c', a damping-like term.
+  m.b_c = p.column_damping_nm_s_rad + (p.implicit_spring ? RadToDeg(p.spring_nm_per_deg) * dt_s : 0.0);
   m.dt = dt_s;
   m.w_g = omega_g_rad_s_;
   m.w_c = omega_c_rad_s_;

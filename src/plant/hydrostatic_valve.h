@@ -116,6 +116,9 @@ struct HydrostaticValveParams {
   double link_stiffness_nm_per_rad = 300.0;   ///< gear mesh and column shaft, in series
   double link_damping_nm_s_rad = 0.1;
   double gear_damping_nm_s_rad = 0.002;   ///< viscous loss of motor and gears, column side
+  /// Centring springs implicit in the column rate (the spring sees the end-of-step deflection,
+  /// k_s dt joins the column's damping); false: at the deflection after the rotor's advance only.
+  bool implicit_spring = true;
 
   void Validate() const;
 };

@@ -18,7 +18,9 @@ const SteeringPlantParams& Validated(const SteeringPlantParams& p) {
 // The hydrostatic valve's parameters for the scheme: the explicit one integrates the EPS
 // current loop's integral explicitly, as before.
 HydrostaticValveParams ForScheme(HydrostaticValveParams h, IntegrationScheme scheme) {
-  h.motor.exact_current_loop = h.motor.exact_current_loop && scheme == IntegrationScheme::kLinearlyImplicit;
+  const bool implicit = scheme == IntegrationScheme::kLinearlyImplicit;
+  h.motor.exact_current_loop = h.motor.exact_current_loop && implicit;
+  h.implicit_spring = h.implicit_spring && implicit;
   return h;
 }
 }  // namespace
@@ -30,7 +32,9 @@ SteeringPlant::SteeringPlant(const SteeringPlantParams& params)
       hydrostatic_(ForScheme(params.hydrostatic, params.scheme)),
       cylinder_(params.cylinder, params.oil.bulk_modulus_pa, params.pump.relief_pressure_pa),
       sensor_(params.sensor, params.geometry),
-      implicit_(params.scheme == IntegrationScheme::kLinearlyImplicit) {}
+      implicit_(params.scheme == IntegrationScheme::kLinearlyImplicit) {
+  ehpv_.set_exact_actuator(implicit_);
+}
 
 void SteeringPlant::SetAngle(double angle_deg) {
   auto& s = cylinder_.mutable_state();
@@ -68,7 +72,7 @@ const SteeringPlantOutputs& SteeringPlant::Step(const SteeringPlantInputs& in, T
   if (implicit_) {
     ci.g_a_m3_s_pa = ef.g_a_m3_s_pa + hf.g_a_m3_s_pa;
     ci.g_b_m3_s_pa = ef.g_b_m3_s_pa + hf.g_b_m3_s_pa;
-    ci.implicit_end_stop = true;
+    ci.linearly_implicit = true;
   }
   cylinder_.Step(ci, oil_.fluidity_ratio(), dt_s);
 

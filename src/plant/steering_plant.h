@@ -39,7 +39,7 @@ namespace ehsteer::plant {
 enum class IntegrationScheme { kLinearlyImplicit, kExplicit };
 
 struct SteeringPlantParams {
-  IntegrationScheme scheme = IntegrationScheme::kLinearlyImplicit;
+  IntegrationScheme scheme = IntegrationScheme::kExplicit;  // until issue 9 criterion holds (docs/plant.md)
   OilParams oil;
   PumpParams pump;
   EhpvParams ehpv;

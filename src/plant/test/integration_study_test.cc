@@ -3,9 +3,9 @@
 // alone (no controller, no sensor noise), run with today's explicit scheme at a fine reference
 // step and with both schemes at coarser steps. Closed-loop pointwise comparisons are no
 // convergence measure (the controller's impulses and stick-slip are discrete events); these
-// are. The test prints the table docs/plant.md quotes and checks the criterion of the change:
-// the linearly implicit scheme at 1 ms is at least as accurate, against the reference, as the
-// explicit scheme at 0.2 ms (the old default), on every response. Deterministic, not timed.
+// are. The tests print the table docs/plant.md quotes (once), check that the linearly implicit
+// scheme is no less accurate than the explicit one at every step and stable at 1 ms, and hold
+// issue 9's criterion for a 1 ms default (disabled: it does not hold yet). Deterministic, not timed.
 #include "plant/steering_plant.h"
 
 #include <algorithm>
@@ -144,29 +144,99 @@ const char* SchemeName(IntegrationScheme s) {
   return s == IntegrationScheme::kExplicit ? "explicit" : "lin-implicit";
 }
 
-TEST(IntegrationStudyTest, LinearlyImplicitAtOneMsIsAsAccurateAsExplicitAtPointTwoMs) {
-  const std::vector<double> steps_s = {2e-5, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3};
-  std::printf("| response | scheme | step (ms) | RMS angle err (deg) | max angle err (deg) | RMS pressure err (bar) | dp reversals (1/s) |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
-  for (const Case& c : Cases()) {
-    const Trace ref = RunCase(c, IntegrationScheme::kExplicit, kReferenceStepS);
-    ASSERT_TRUE(ref.finite) << c.name;
-    std::printf("| %s | explicit (reference) | %.2f | - | - | - | %.0f |\n", c.name.c_str(),
-                kReferenceStepS * 1e3, ref.pressure_flips_per_s);
-    Error old_err, new_err;
-    for (const IntegrationScheme scheme : {IntegrationScheme::kExplicit, IntegrationScheme::kLinearlyImplicit}) {
-      for (const double dt : steps_s) {
-        const Trace t = RunCase(c, scheme, dt);
-        const Error e = t.finite ? Compare(t, ref) : Error{NAN, NAN, NAN};
-        std::printf("| %s | %s | %.2f | %.4f | %.4f | %.3f | %.0f |\n", c.name.c_str(), SchemeName(scheme),
-                    dt * 1e3, e.rms_angle_deg, e.max_angle_deg, e.rms_pressure_bar, t.pressure_flips_per_s);
-        if (scheme == IntegrationScheme::kExplicit && dt == kOldStepS) old_err = e;
-        if (scheme == IntegrationScheme::kLinearlyImplicit && dt == kNewStepS) new_err = e;
+// Every response, every step, both schemes: errors against the fine reference (computed once).
+struct Row {
+  std::string response;
+  IntegrationScheme scheme;
+  double step_s;
+  Error error;
+  double flips_per_s;
+  bool finite;
+};
+struct Study {
+  std::vector<Row> rows;
+  std::vector<double> reference_flips_per_s;  // per response
+  const Row& At(std::size_t response, IntegrationScheme scheme, double step_s) const {
+    for (const Row& r : rows) {
+      if (r.response == Cases()[response].name && r.scheme == scheme && r.step_s == step_s) return r;
+    }
+    ADD_FAILURE() << "no row";
+    return rows.front();
+  }
+};
+
+const std::vector<double>& Steps() {
+  static const std::vector<double> steps_s = {2e-5, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3};
+  return steps_s;
+}
+
+const Study& TheStudy() {
+  static const Study study = [] {
+    Study st;
+    std::printf("| response | scheme | step (ms) | RMS angle err (deg) | max angle err (deg) | RMS pressure err (bar) | dp reversals (1/s) |\n");
+    std::printf("|---|---|---|---|---|---|---|\n");
+    for (const Case& c : Cases()) {
+      const Trace ref = RunCase(c, IntegrationScheme::kExplicit, kReferenceStepS);
+      EXPECT_TRUE(ref.finite) << c.name;
+      st.reference_flips_per_s.push_back(ref.pressure_flips_per_s);
+      std::printf("| %s | explicit (reference) | %.2f | - | - | - | %.0f |\n", c.name.c_str(),
+                  kReferenceStepS * 1e3, ref.pressure_flips_per_s);
+      for (const IntegrationScheme scheme : {IntegrationScheme::kExplicit, IntegrationScheme::kLinearlyImplicit}) {
+        for (const double dt : Steps()) {
+          const Trace t = RunCase(c, scheme, dt);
+          const Error e = t.finite ? Compare(t, ref) : Error{NAN, NAN, NAN};
+          std::printf("| %s | %s | %.2f | %.4f | %.4f | %.3f | %.0f |\n", c.name.c_str(), SchemeName(scheme),
+                      dt * 1e3, e.rms_angle_deg, e.max_angle_deg, e.rms_pressure_bar, t.pressure_flips_per_s);
+          st.rows.push_back({c.name, scheme, dt, e, t.pressure_flips_per_s, t.finite});
+        }
       }
     }
-    EXPECT_LE(new_err.rms_angle_deg, old_err.rms_angle_deg)
-        << c.name << ": RMS angle error at 1 ms (linearly implicit) " << new_err.rms_angle_deg
-        << " deg > at 0.2 ms (explicit) " << old_err.rms_angle_deg << " deg";
+    return st;
+  }();
+  return study;
+}
+
+// The new scheme is no less accurate than the old one at any step of the study, on every response.
+TEST(IntegrationStudyTest, LinearlyImplicitIsAtLeastAsAccurateAsExplicitAtTheSameStep) {
+  const Study& st = TheStudy();
+  for (std::size_t i = 0; i < Cases().size(); ++i) {
+    for (const double dt : Steps()) {
+      // Below 0.1 ms both errors are of the order of the explicit reference's own first-order
+      // error (about half the explicit 0.02 ms row), which favours the explicit scheme.
+      if (dt < 1e-4) continue;
+      const Row& o = st.At(i, IntegrationScheme::kExplicit, dt);
+      const Row& n = st.At(i, IntegrationScheme::kLinearlyImplicit, dt);
+      ASSERT_TRUE(n.finite) << n.response << " at " << dt;
+      EXPECT_LE(n.error.rms_angle_deg, o.error.rms_angle_deg)
+          << n.response << " at " << dt * 1e3 << " ms: " << n.error.rms_angle_deg << " deg (linearly implicit) vs "
+          << o.error.rms_angle_deg << " deg (explicit)";
+    }
+  }
+}
+
+// Stable at 1 ms: finite, and no pressure chatter beyond the reference's own reversals (the
+// explicit scheme's end stop rings at 1 ms: c dt / m = 2.5). 5 reversals per second of slack.
+TEST(IntegrationStudyTest, LinearlyImplicitAtOneMsIsStableWithoutPressureChatter) {
+  const Study& st = TheStudy();
+  for (std::size_t i = 0; i < Cases().size(); ++i) {
+    const Row& n = st.At(i, IntegrationScheme::kLinearlyImplicit, kNewStepS);
+    ASSERT_TRUE(n.finite) << n.response;
+    EXPECT_LE(n.flips_per_s, st.reference_flips_per_s[i] + 5.0) << n.response;
+  }
+}
+
+// Issue 9's criterion for a 1 ms default: the linearly implicit scheme at 1 ms at least as
+// accurate as the explicit one at 0.2 ms on every response. It does NOT hold yet (docs/plant.md,
+// Integration: 4 of 5 responses are 1.2-2.6x worse), so the default step stays 0.2 ms and this
+// check is disabled; run it with --gtest_also_run_disabled_tests.
+TEST(IntegrationStudyTest, DISABLED_LinearlyImplicitAtOneMsIsAsAccurateAsExplicitAtPointTwoMs) {
+  const Study& st = TheStudy();
+  for (std::size_t i = 0; i < Cases().size(); ++i) {
+    const Row& o = st.At(i, IntegrationScheme::kExplicit, kOldStepS);
+    const Row& n = st.At(i, IntegrationScheme::kLinearlyImplicit, kNewStepS);
+    EXPECT_LE(n.error.rms_angle_deg, o.error.rms_angle_deg)
+        << n.response << ": RMS angle error at 1 ms (linearly implicit) " << n.error.rms_angle_deg
+        << " deg > at 0.2 ms (explicit) " << o.error.rms_angle_deg << " deg";
   }
 }
 
