@@ -42,10 +42,17 @@ Cylinder::Cylinder(const CylinderParams& params, double bulk_modulus_pa, double 
   breakaway_ratio_ = params_.coulomb_friction_n > 0.0 ? params_.static_friction_n / params_.coulomb_friction_n : 1.0;
 }
 
+namespace {
+// Weight of the new velocity in the chambers' A v terms (linearly implicit scheme): 1/2 makes
+// the pressure-velocity coupling trapezoidal (second order, the hydraulic mode undamped by the
+// step); 0 is the explicit scheme's semi-implicit Euler.
+constexpr double kCouplingTheta = 0.5;
+}  // namespace
+
 void Cylinder::Step(const CylinderInputs& in, double fluidity_ratio, double dt_s) {
   CylinderState& s = state_;
   const double half = 0.5 * params_.stroke_m;
-  // Chamber pressures (explicit in flows, using the current velocity).
+  // Chamber pressures: the valves' flows at the start of the step.
   if (s.position_m != stiffness_position_m_) {  // beta / V per chamber; unchanged while stuck
     stiffness_position_m_ = s.position_m;
     stiffness_a_ = bulk_modulus_pa_ / (params_.dead_volume_m3 + area_ * (half + s.position_m));
@@ -53,11 +60,16 @@ void Cylinder::Step(const CylinderInputs& in, double fluidity_ratio, double dt_s
   }
   const double g_leak = params_.internal_leakage_m3_s_pa * fluidity_ratio;
   const double q_leak = g_leak * (s.p_a_pa - s.p_b_pa);
+  double couple_a = 0.0, couple_b = 0.0;  // dp_a' / d(v' - v), -dp_b' / d(v' - v) [Pa s/m]
   if (in.linearly_implicit) {  // in each chamber's own conductance, valves' and leakage's
     const double ka_dt = stiffness_a_ * dt_s;
     const double kb_dt = stiffness_b_ * dt_s;
-    s.p_a_pa += ka_dt * (in.q_a_m3_s - area_ * s.velocity_m_s - q_leak) / (1.0 + ka_dt * (in.g_a_m3_s_pa + g_leak));
-    s.p_b_pa += kb_dt * (in.q_b_m3_s + area_ * s.velocity_m_s + q_leak) / (1.0 + kb_dt * (in.g_b_m3_s_pa + g_leak));
+    const double da = 1.0 + ka_dt * (in.g_a_m3_s_pa + g_leak);
+    const double db = 1.0 + kb_dt * (in.g_b_m3_s_pa + g_leak);
+    s.p_a_pa += ka_dt * (in.q_a_m3_s - area_ * s.velocity_m_s - q_leak) / da;
+    s.p_b_pa += kb_dt * (in.q_b_m3_s + area_ * s.velocity_m_s + q_leak) / db;
+    couple_a = kCouplingTheta * ka_dt * area_ / da;
+    couple_b = kCouplingTheta * kb_dt * area_ / db;
   } else {  // explicit Euler
     s.p_a_pa += stiffness_a_ * (in.q_a_m3_s - area_ * s.velocity_m_s - q_leak) * dt_s;
     s.p_b_pa += stiffness_b_ * (in.q_b_m3_s + area_ * s.velocity_m_s + q_leak) * dt_s;
@@ -95,21 +107,46 @@ void Cylinder::Step(const CylinderInputs& in, double fluidity_ratio, double dt_s
     s.load_force_n = 0.0;
     return;
   }
+  double dt_move = dt_s;  // the part of the step the piston moves (it may stop within it)
   s.stuck = false;
   const double dir = v != 0.0 ? Sign(v) : Sign(f_drive);
-  const double vs = v / params_.stribeck_velocity_m_s;
-  // exp(-vs^2) < 1e-7 beyond 4 Stribeck velocities: skip it on the fast path.
-  const double stribeck = vs * vs < 16.0 ? std::exp(-vs * vs) : 0.0;
-  const double f_dry = dir * (f_coulomb + (f_static - f_coulomb) * stribeck);
+  const double stribeck_v = params_.stribeck_velocity_m_s;
+  auto dry_at = [&](double v_eval) {
+    const double vs = v_eval / stribeck_v;
+    // exp(-vs^2) < 1e-7 beyond 4 Stribeck velocities: skip it on the fast path.
+    const double stribeck = vs * vs < 16.0 ? std::exp(-vs * vs) : 0.0;
+    return dir * (f_coulomb + (f_static - f_coulomb) * stribeck);
+  };
+  double f_dry = dry_at(v);
   // Implicit in the velocity-proportional terms: b v_new + k |v| v_new.
-  const double c = params_.viscous_n_s_m + in.load_quadratic_n_s2_m2 * std::fabs(v) + c_stop;
-  double v_new = (v + dt_s / m * (f_drive - f_dry)) / (1.0 + dt_s / m * c);
+  double v_load = std::fabs(v);
+  double c = params_.viscous_n_s_m + in.load_quadratic_n_s2_m2 * v_load + c_stop;
+  // The chambers' response to the velocity change: an extra damping on v' - v.
+  const double c_h = area_ * (couple_a + couple_b);
+  double v_new = (v + dt_move / m * (f_drive - f_dry + c_h * v)) / (1.0 + dt_move / m * (c + c_h));
   if (v_new * dir < 0.0) v_new = 0.0;  // friction cannot reverse the motion: stop and stick
+  if (in.linearly_implicit) {
+    // Corrector: dry friction and the load's |v| at the step's mean velocity (second order).
+    const double v_mid = 0.5 * (v + v_new);
+    f_dry = dry_at(v_mid);
+    v_load = std::fabs(v_mid);
+    c = params_.viscous_n_s_m + in.load_quadratic_n_s2_m2 * v_load + c_stop;
+    v_new = (v + dt_move / m * (f_drive - f_dry + c_h * v)) / (1.0 + dt_move / m * (c + c_h));
+    if (v_new * dir < 0.0) {
+      // Stops within the step: at the fraction v / (v - v_new) of it, linearly in v.
+      if (v != 0.0) dt_move *= v / (v - v_new);
+      v_new = 0.0;
+    }
+  }
+  if (c_h > 0.0) {
+    s.p_a_pa = Clamp(s.p_a_pa - couple_a * (v_new - v), 0.0, relief_pa_);
+    s.p_b_pa = Clamp(s.p_b_pa + couple_b * (v_new - v), 0.0, relief_pa_);
+  }
   s.velocity_m_s = v_new;
   s.friction_force_n = f_dry + params_.viscous_n_s_m * v_new;
-  s.load_force_n = in.load_quadratic_n_s2_m2 * std::fabs(v) * v_new;
+  s.load_force_n = in.load_quadratic_n_s2_m2 * v_load * v_new;
   // Position: trapezoidal in the velocity (second order) in the linearly implicit scheme.
-  s.position_m += (in.linearly_implicit ? 0.5 * (v + v_new) : v_new) * dt_s;
+  s.position_m += in.linearly_implicit ? 0.5 * (v + v_new) * dt_move : v_new * dt_s;
 }
 
 }  // namespace ehsteer::plant

@@ -15,12 +15,19 @@
 //   end stops at +-L/2: stiff spring-damper.
 // Pressures are held in [0, relief]: anti-cavitation and relief valves of the circuit.
 // Velocity-proportional forces (viscous, load) are integrated implicitly: they are stiff.
-// Step (docs/plant.md, Integration): the pressures first, with the start-of-step velocity,
-// linearly implicit in the valves' port conductances g = -dq/dp (one Newton step of backward
-// Euler with the analytical diagonal Jacobian; g = 0 is explicit Euler):
-//   p_a' = p_a + dt K_a f_a / (1 + dt K_a (g_a + G_i)),  K_a = beta / V_A, f_a = dp_a/dt / K_a
-// then the velocity with the new pressures (semi-implicit Euler); with linearly_implicit the
-// stop's spring and damper act on the new velocity: F_stop = k (over + dt v') + c v'.
+// Step (docs/plant.md, Integration), linearly_implicit (SteeringPlant's kLinearlyImplicit):
+//   pressures linearly implicit in the valves' port conductances g = -dq/dp (one Newton step of
+//   backward Euler with the analytical diagonal Jacobian) and trapezoidal in the piston velocity:
+//     p_a' = p_a + dt K_a (f_a - A (v* - v)) / (1 + dt K_a (g_a + G_i)),  K_a = beta / V_A,
+//     v* = (v + v') / 2, f_a = q_a - A v - q_leak (p_b likewise, signs of A v reversed);
+//   velocity with those pressures, solved together in closed form (the A (v' - v) terms act as
+//   an extra damping on v' - v), dry friction and the load's |v| at the mean velocity (one
+//   predictor-corrector pass), end stop implicit: F_stop = k (over + dt v') + c v';
+//   a stop within the step (v' would reverse) is located linearly and moves the piston only
+//   for that part; position y' = y + dt_move (v + v') / 2.
+// Not linearly_implicit (kExplicit, the scheme before): explicit Euler pressures with the
+// start-of-step velocity, then the velocity with the new pressures (semi-implicit Euler),
+// explicit end stop.
 #pragma once
 
 #include <limits>
@@ -58,7 +65,7 @@ struct CylinderInputs {
   /// -dq_a/dp_a, -dq_b/dp_b of the valves' ports [m3/(s Pa)], >= 0 (0: explicit pressures).
   double g_a_m3_s_pa = 0.0;
   double g_b_m3_s_pa = 0.0;
-  /// End-stop spring and damper implicit in the velocity (stable at any step).
+  /// The linearly implicit step (above) instead of the explicit one.
   bool linearly_implicit = false;
 };
 

@@ -14,11 +14,14 @@
 // teed to the cylinder chambers. Flows are evaluated with the pressures at the start of the
 // step; the cylinder then integrates pressures and motion (semi-implicit Euler).
 // Integration schemes (docs/plant.md, Integration):
-//   kLinearlyImplicit (default): chamber pressures linearly implicit in both valves' port
-//     conductances g = -dq/dp (cylinder.h), end stop implicit, EPS current loop exact;
-//     accurate and stable at a 1 ms step.
-//   kExplicit: the pressures explicit, the end stop explicit, the EPS current integral explicit
-//     (the scheme before; kept as the baseline of the step-size study, needs <= 0.2 ms).
+//   kLinearlyImplicit: chamber pressures linearly implicit in both valves' port conductances
+//     g = -dq/dp and trapezoidal in the piston velocity, end stop implicit, friction at the
+//     mean velocity, stops located within the step, trapezoidal position (cylinder.h); PVED-CC
+//     actuator exact over the step and the EHPV flows at the mean spool (ehpv.h); centring
+//     springs implicit and the EPS current loop exact (hydrostatic_valve.h). At 0.5 ms it is
+//     at least as accurate as kExplicit at 0.2 ms (test/integration_study_test.cc).
+//   kExplicit: the scheme before (explicit pressures, semi-implicit Euler mechanics), kept as
+//     the reference of the step-size study; needs <= 0.2 ms.
 // Step does no I/O and allocates nothing.
 #pragma once
 
@@ -39,7 +42,7 @@ namespace ehsteer::plant {
 enum class IntegrationScheme { kLinearlyImplicit, kExplicit };
 
 struct SteeringPlantParams {
-  IntegrationScheme scheme = IntegrationScheme::kExplicit;  // until issue 9 criterion holds (docs/plant.md)
+  IntegrationScheme scheme = IntegrationScheme::kExplicit;
   OilParams oil;
   PumpParams pump;
   EhpvParams ehpv;

@@ -4,8 +4,9 @@
 // step and with both schemes at coarser steps. Closed-loop pointwise comparisons are no
 // convergence measure (the controller's impulses and stick-slip are discrete events); these
 // are. The tests print the table docs/plant.md quotes (once), check that the linearly implicit
-// scheme is no less accurate than the explicit one at every step and stable at 1 ms, and hold
-// issue 9's criterion for a 1 ms default (disabled: it does not hold yet). Deterministic, not timed.
+// scheme is no less accurate than the explicit one at every step and stable at 1 ms, and check
+// issue 9's criterion at the new 0.5 ms default (and, disabled, at 1 ms, where it does not hold
+// yet). Deterministic, not timed.
 #include "plant/steering_plant.h"
 
 #include <algorithm>
@@ -26,7 +27,7 @@ namespace {
 constexpr double kSampleS = 1e-3;        // every step of the study divides it
 constexpr double kReferenceStepS = 1e-5;  // 0.01 ms, today's scheme
 constexpr double kOldStepS = 2e-4;       // the old default
-constexpr double kNewStepS = 1e-3;       // the new default
+constexpr double kNewStepS = 5e-4;       // the new default (sim.plant_step_s)
 constexpr double kInputPeriodS = 1e-2;   // the ECU's control period
 
 // One open-loop response: its inputs as a function of time and its initial state.
@@ -214,29 +215,38 @@ TEST(IntegrationStudyTest, LinearlyImplicitIsAtLeastAsAccurateAsExplicitAtTheSam
   }
 }
 
-// Stable at 1 ms: finite, and no pressure chatter beyond the reference's own reversals (the
+// Issue 9's criterion for a larger default step: the linearly implicit scheme at that step at
+// least as accurate, against the reference, as the explicit one at 0.2 ms on every response.
+void ExpectAsAccurateAsTheOldDefault(double step_s) {
+  const Study& st = TheStudy();
+  for (std::size_t i = 0; i < Cases().size(); ++i) {
+    const Row& o = st.At(i, IntegrationScheme::kExplicit, kOldStepS);
+    const Row& n = st.At(i, IntegrationScheme::kLinearlyImplicit, step_s);
+    EXPECT_LE(n.error.rms_angle_deg, o.error.rms_angle_deg)
+        << n.response << ": RMS angle error at " << step_s * 1e3 << " ms (linearly implicit) "
+        << n.error.rms_angle_deg << " deg > at 0.2 ms (explicit) " << o.error.rms_angle_deg << " deg";
+  }
+}
+
+// The default step (sim.plant_step_s = 0.5 ms, sim/hil_simulation.h).
+TEST(IntegrationStudyTest, LinearlyImplicitAtTheDefaultStepIsAsAccurateAsExplicitAtPointTwoMs) {
+  ExpectAsAccurateAsTheOldDefault(kNewStepS);
+}
+
+// At 1 ms the breakaway with stick-slip fails (docs/plant.md, Integration): disabled, run it with
+// --gtest_also_run_disabled_tests.
+TEST(IntegrationStudyTest, DISABLED_LinearlyImplicitAtOneMsIsAsAccurateAsExplicitAtPointTwoMs) {
+  ExpectAsAccurateAsTheOldDefault(1e-3);
+}
+
+// Stable at 1 ms too: finite, and no pressure chatter beyond the reference's own reversals (the
 // explicit scheme's end stop rings at 1 ms: c dt / m = 2.5). 5 reversals per second of slack.
 TEST(IntegrationStudyTest, LinearlyImplicitAtOneMsIsStableWithoutPressureChatter) {
   const Study& st = TheStudy();
   for (std::size_t i = 0; i < Cases().size(); ++i) {
-    const Row& n = st.At(i, IntegrationScheme::kLinearlyImplicit, kNewStepS);
+    const Row& n = st.At(i, IntegrationScheme::kLinearlyImplicit, 1e-3);
     ASSERT_TRUE(n.finite) << n.response;
     EXPECT_LE(n.flips_per_s, st.reference_flips_per_s[i] + 5.0) << n.response;
-  }
-}
-
-// Issue 9's criterion for a 1 ms default: the linearly implicit scheme at 1 ms at least as
-// accurate as the explicit one at 0.2 ms on every response. It does NOT hold yet (docs/plant.md,
-// Integration: 4 of 5 responses are 1.2-2.6x worse), so the default step stays 0.2 ms and this
-// check is disabled; run it with --gtest_also_run_disabled_tests.
-TEST(IntegrationStudyTest, DISABLED_LinearlyImplicitAtOneMsIsAsAccurateAsExplicitAtPointTwoMs) {
-  const Study& st = TheStudy();
-  for (std::size_t i = 0; i < Cases().size(); ++i) {
-    const Row& o = st.At(i, IntegrationScheme::kExplicit, kOldStepS);
-    const Row& n = st.At(i, IntegrationScheme::kLinearlyImplicit, kNewStepS);
-    EXPECT_LE(n.error.rms_angle_deg, o.error.rms_angle_deg)
-        << n.response << ": RMS angle error at 1 ms (linearly implicit) " << n.error.rms_angle_deg
-        << " deg > at 0.2 ms (explicit) " << o.error.rms_angle_deg << " deg";
   }
 }
 
