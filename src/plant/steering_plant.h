@@ -42,7 +42,7 @@ namespace ehsteer::plant {
 enum class IntegrationScheme { kLinearlyImplicit, kExplicit };
 
 struct SteeringPlantParams {
-  IntegrationScheme scheme = IntegrationScheme::kExplicit;
+  IntegrationScheme scheme = IntegrationScheme::kLinearlyImplicit;
   OilParams oil;
   PumpParams pump;
   EhpvParams ehpv;

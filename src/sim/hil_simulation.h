@@ -57,7 +57,9 @@ struct SimConfig {
   TargetProfile target;
   FieldConfig field;
   double duration_s = 10.0;  ///< with a path: the longest the run may take (it ends at the path's end)
-  double plant_step_s = 2e-4;  ///< 5 kHz: stable and converged (docs/plant.md, Integration)
+  /// 2 kHz with the linearly implicit plant scheme: at least as accurate as the explicit scheme
+  /// at 0.2 ms on the open-loop study (docs/plant.md, Integration; 1 ms is not yet)
+  double plant_step_s = 5e-4;
   double log_period_s = 0.01;
   double initial_angle_deg = 0.0;
   /// When the steering ECU's 10 ms control grid starts relative to the sensor's sampling grid
