@@ -1,5 +1,6 @@
 // Unit tests of the composed steering plant (steering_plant.h, docs/plant.md "Steering plant"):
-// what the plant promises as a whole, on the default parameters, at the simulation's 0.2 ms step.
+// what the plant promises as a whole, on the default parameters, at 0.2 ms (the old default step;
+// the simulation now runs 0.5 ms, test/integration_study_test.cc compares the steps).
 #include "plant/steering_plant.h"
 
 #include <algorithm>
@@ -14,7 +15,7 @@
 namespace ehsteer::plant {
 namespace {
 
-constexpr double kDtS = 2.0e-4;  // the simulation's plant step (0.2 ms)
+constexpr double kDtS = 2.0e-4;  // 0.2 ms, the counts of steps below assume it
 constexpr TimeNs kDtNs = 200'000;
 
 // Runs the plant for `seconds` from `*now`, advancing it; returns the last outputs.
