@@ -17,6 +17,8 @@
 //             compensator holds dp_c while the supply allows it; Q_in <= Q_pump, p_P <= relief;
 //             Q_out = Cd A_out sqrt(2 (P_return_chamber - P_tank) / rho).
 //   leakage : laminar, G_leak * (eta0/eta) * dp, from the supply to each work port and tank.
+//   conductances g = -dq/dp of each work port (meter-in from the PVP solve, meter-out orifice,
+//             leakage to tank), for the cylinder's linearly implicit pressure step.
 // Theory and calibration: docs/plant.md.
 #pragma once
 
@@ -64,6 +66,10 @@ struct EhpvFlows {
   double q_bypass_m3_s = 0.0;    ///< surplus the PVP passes on to the hydrostatic valve
   double supply_pressure_pa = 0.0;  ///< pump pressure p_P set by the PVP
   double p_ls_pa = 0.0;          ///< load-sensing pressure (0 with the spool in neutral)
+  /// -dq_a/dp_a and -dq_b/dp_b [m3/(s Pa)], >= 0: the work ports' conductances for the
+  /// linearly implicit chamber-pressure step (cylinder.h).
+  double g_a_m3_s_pa = 0.0;
+  double g_b_m3_s_pa = 0.0;
 };
 
 class Ehpv {
@@ -78,7 +84,13 @@ class Ehpv {
                   double p_tank_pa, double p_down_pa, double relief_pa) const;
 
   double spool() const { return spool_; }
-  void set_spool(double s) { spool_ = s; }
+  /// The spool position the flows are evaluated at: the step's end (explicit scheme) or, with
+  /// the exact actuator, the mean of its start and end (second order in the spool's motion).
+  double flow_spool() const { return flow_spool_; }
+  /// Exact actuator step (rate limit then the lag's exponential, flows at the midpoint spool)
+  /// instead of explicit Euler: the linearly implicit plant scheme (steering_plant.h).
+  void set_exact_actuator(bool on) { exact_actuator_ = on; }
+  void set_spool(double s) { spool_ = flow_spool_ = s; }
   const EhpvParams& params() const { return params_; }
 
  private:
@@ -86,8 +98,13 @@ class Ehpv {
     TimeNs at = 0;
     double command = 0.0;
   };
+  void StepSpool(double u, TimeNs now, double dt_s);
   EhpvParams params_;
   double spool_ = 0.0;
+  double flow_spool_ = 0.0;
+  bool exact_actuator_ = false;
+  double decay_dt_s_ = -1.0;  // exp(-dt / tau_loop) for this step size
+  double decay_ = 0.0;
   double applied_command_ = 0.0;
   std::array<Pending, 64> pending_{};
   int pending_head_ = 0;

@@ -13,6 +13,15 @@
 // all of Q_P to the hydrostatic valve, p_P = its supply pressure. Both valves' work ports are
 // teed to the cylinder chambers. Flows are evaluated with the pressures at the start of the
 // step; the cylinder then integrates pressures and motion (semi-implicit Euler).
+// Integration schemes (docs/plant.md, Integration):
+//   kLinearlyImplicit: chamber pressures linearly implicit in both valves' port conductances
+//     g = -dq/dp and trapezoidal in the piston velocity, end stop implicit, friction at the
+//     mean velocity, stops located within the step, trapezoidal position (cylinder.h); PVED-CC
+//     actuator exact over the step and the EHPV flows at the mean spool (ehpv.h); centring
+//     springs implicit and the EPS current loop exact (hydrostatic_valve.h). At 0.5 ms it is
+//     at least as accurate as kExplicit at 0.2 ms (test/integration_study_test.cc).
+//   kExplicit: the scheme before (explicit pressures, semi-implicit Euler mechanics), kept as
+//     the reference of the step-size study; needs <= 0.2 ms.
 // Step does no I/O and allocates nothing.
 #pragma once
 
@@ -30,7 +39,10 @@
 
 namespace ehsteer::plant {
 
+enum class IntegrationScheme { kLinearlyImplicit, kExplicit };
+
 struct SteeringPlantParams {
+  IntegrationScheme scheme = IntegrationScheme::kLinearlyImplicit;
   OilParams oil;
   PumpParams pump;
   EhpvParams ehpv;
@@ -100,6 +112,7 @@ class SteeringPlant {
   double pump_flow_lpm_ = -1.0;         // input of the cached ideal flow
   double q_ideal_m3_s_ = 0.0;
   double angle_position_m_ = std::numeric_limits<double>::quiet_NaN();  // of out_.angle_deg
+  bool implicit_ = true;  // params_.scheme == kLinearlyImplicit
 };
 
 }  // namespace ehsteer::plant
