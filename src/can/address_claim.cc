@@ -95,6 +95,34 @@ void AddressClaimer::ServicePending(TimeNs now) {
 
 void AddressClaimer::Tick(TimeNs now) { ServicePending(now); }
 
+void AddressClaimer::Service(TimeNs now) {
+  if (state_ == State::kIdle) Start(now);  // Start leaves kIdle for good
+  Frame f;
+  TimeNs ts = 0;
+  while (port_->Receive(f, ts)) OnFrame(f, ts);
+  Tick(now);
+}
+
+TimeNs AddressClaimer::NextDueNs() const {
+  switch (state_) {
+    case State::kIdle:
+      return kNeverNs;
+    case State::kCannotClaim:
+      return cannot_claim_pending_ ? cannot_claim_due_ : kNeverNs;
+    case State::kClaiming:
+    case State::kClaimed:
+      break;
+  }
+  if (claim_pending_) return 0;  // retried on the next Tick
+  if (state_ == State::kClaiming && claim_queued_) return contention_end_;
+  return kNeverNs;
+}
+
+TimeNs AddressClaimer::SendableFromNs() const {
+  const bool holds = state_ == State::kClaiming || state_ == State::kClaimed;
+  return holds && claim_queued_ ? contention_end_ : kNeverNs;
+}
+
 void AddressClaimer::OnFrame(const Frame& frame, TimeNs now) {
   if (frame.extended) {
     const std::uint32_t pgn = PgnOf(frame.id);

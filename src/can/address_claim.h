@@ -24,10 +24,15 @@
 // with the claim actually queued and t >= t_claim + 250 ms.
 // A frame the port refuses (Send false) is retried on the next Tick; refusals are counted.
 // The table of claimed addresses (256 entries) lives in the object; nothing allocates.
+// NextDueNs() is the earliest time Tick has anything to do (a refused frame to retry: at once;
+// the end of the contention window; a delayed Cannot Claim): a node that is only serviced when
+// a frame arrived or a deadline is due (sim::HilRig) asks it instead of ticking every period;
+// between those times Tick changes nothing.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "can/can_port.h"
 #include "can/frame.h"
@@ -73,6 +78,17 @@ class AddressClaimer {
   void OnFrame(const Frame& frame, TimeNs now);
   /// Sends what is due (delayed Cannot Claim, refused frames) and ends the contention window.
   void Tick(TimeNs now);
+
+  /// For a node that listens to nothing but address claims: on the first call Start(now), then
+  /// every frame waiting on the port to OnFrame, then Tick(now).
+  void Service(TimeNs now);
+
+  /// Earliest time Tick has something to do; kNeverNs when nothing is due (see the header).
+  TimeNs NextDueNs() const;
+  /// From when CanSend holds while nothing changes (the contention window's end); kNeverNs
+  /// while it cannot (idle, lost, or the opening claim not yet queued).
+  TimeNs SendableFromNs() const;
+  static constexpr TimeNs kNeverNs = std::numeric_limits<TimeNs>::max();
 
   State state() const { return state_; }
   /// Current source address; kNullAddress in kIdle and kCannotClaim.

@@ -73,9 +73,15 @@ int StuffBitCount(const std::uint8_t* bits, int count) {
 namespace {
 
 // Byte-wise form of the same computation for the bus model's hot path (every frame on a
-// virtual bus): the stuffing region packed into bytes, MSB first; CRC-15 and the stuff-bit count
-// a byte at a time from tables, the last 0-7 bits one at a time. The bit-per-byte functions
-// above stay the reference it is tested against (test/bit_timing_test.cc).
+// virtual bus): CRC-15 and the stuff-bit count a byte at a time from tables, straight from the
+// frame's fields. The bit-per-byte functions above stay the reference it is tested against
+// (test/bit_timing_test.cc).
+//
+// CRC: a register initialised to 0 stays 0 over leading 0 bits, so SOF..DLC (39 bits extended,
+// 19 standard, SOF = 0) is fed as the same number in 40 or 24 bits, i.e. whole bytes, and the
+// data bytes follow aligned. Stuffing starts at SOF: the first 7 (extended) or 3 (standard) bits
+// go through a 7- or 3-bit table, then the rest of the header, the data and the CRC's top 8 bits
+// as bytes, the CRC's low 7 bits through the 7-bit table again.
 constexpr std::array<std::uint16_t, 256> MakeCrc15Table() {
   std::array<std::uint16_t, 256> table{};
   for (unsigned top = 0; top < 256; ++top) {
@@ -91,44 +97,14 @@ constexpr std::array<std::uint16_t, 256> MakeCrc15Table() {
 }
 constexpr std::array<std::uint16_t, 256> kCrc15Table = MakeCrc15Table();
 
-// The stuffing region as it is built: whole bytes, then the 0-7 bits not yet a byte
-// (right-aligned in `tail`).
-struct PackedBytes {
-  std::array<std::uint8_t, (kMaxStuffRegionBits + 7) / 8> bytes{};
-  int full = 0;
-  std::uint64_t tail = 0;
-  int tail_bits = 0;
-  // `width` <= 56: the tail holds fewer than 8 bits before, so at most 63 after.
-  void Append(std::uint64_t value, int width) {
-    tail = tail << width | (value & ((std::uint64_t{1} << width) - 1));
-    tail_bits += width;
-    while (tail_bits >= 8) {
-      tail_bits -= 8;
-      bytes[static_cast<std::size_t>(full++)] = static_cast<std::uint8_t>(tail >> tail_bits);
-    }
-  }
-  int count() const { return 8 * full + tail_bits; }
-  unsigned TailBit(int i) const { return static_cast<unsigned>(tail >> (tail_bits - 1 - i)) & 1u; }
-};
-
-std::uint16_t PackedCrc15(const PackedBytes& b) {
-  std::uint16_t crc = 0;
-  for (int k = 0; k < b.full; ++k) {
-    const unsigned byte = b.bytes[static_cast<std::size_t>(k)];
-    crc = static_cast<std::uint16_t>(((crc << 8) & 0x7FFF) ^ kCrc15Table[((crc >> 7) ^ byte) & 0xFFu]);
-  }
-  for (int i = 0; i < b.tail_bits; ++i) {
-    const bool feedback = (b.TailBit(i) != 0) != ((crc >> 14) & 1u);
-    crc = static_cast<std::uint16_t>((crc << 1) & 0x7FFF);
-    if (feedback) crc ^= kCrc15Polynomial;
-  }
-  return crc;
+inline unsigned CrcByte(unsigned crc, unsigned byte) {
+  return ((crc << 8) & 0x7FFFu) ^ kCrc15Table[((crc >> 7) ^ byte) & 0xFFu];
 }
 
 // Stuffing as a state machine over the bits: the state is the last bit sent (0, 1, or none yet)
 // and the length of its run (1..4); a fifth equal bit inserts a complementary stuff bit, which
-// starts a new run of 1. A table gives, per state and data byte, the state after the byte and
-// the stuff bits it inserted.
+// starts a new run of 1. A table gives, per state and chunk of W bits (MSB first), the state
+// after the chunk and the stuff bits it inserted.
 struct StuffState {
   std::uint8_t last = 2;  // 2: no bit yet
   std::uint8_t run = 0;
@@ -155,51 +131,69 @@ struct StuffEntry {
   std::uint8_t next_state;
   std::uint8_t stuffed;
 };
-constexpr std::array<std::array<StuffEntry, 256>, kStuffStates> MakeStuffTable() {
-  std::array<std::array<StuffEntry, 256>, kStuffStates> table{};
+template <int W>
+constexpr std::array<std::array<StuffEntry, (1u << W)>, kStuffStates> MakeStuffTable() {
+  std::array<std::array<StuffEntry, (1u << W)>, kStuffStates> table{};
   for (int state = 0; state < kStuffStates; ++state) {
-    for (unsigned byte = 0; byte < 256; ++byte) {
+    for (unsigned chunk = 0; chunk < (1u << W); ++chunk) {
       StuffState s = StateOf(state);
       int stuffed = 0;
-      for (int i = 7; i >= 0; --i) stuffed += StuffStep(s, (byte >> i) & 1u);
-      table[static_cast<std::size_t>(state)][byte] = {static_cast<std::uint8_t>(StateIndex(s)),
-                                                      static_cast<std::uint8_t>(stuffed)};
+      for (int i = W - 1; i >= 0; --i) stuffed += StuffStep(s, (chunk >> i) & 1u);
+      table[static_cast<std::size_t>(state)][chunk] = {static_cast<std::uint8_t>(StateIndex(s)),
+                                                       static_cast<std::uint8_t>(stuffed)};
     }
   }
   return table;
 }
-constexpr auto kStuffTable = MakeStuffTable();
+constexpr auto kStuff8 = MakeStuffTable<8>();
+constexpr auto kStuff7 = MakeStuffTable<7>();
+constexpr auto kStuff3 = MakeStuffTable<3>();
 
-int PackedStuffBitCount(const PackedBytes& b) {
-  int stuffed = 0;
-  int state = 0;
-  for (int k = 0; k < b.full; ++k) {
-    const StuffEntry e = kStuffTable[static_cast<std::size_t>(state)][b.bytes[static_cast<std::size_t>(k)]];
-    stuffed += e.stuffed;
-    state = e.next_state;
-  }
-  StuffState s = StateOf(state);
-  for (int i = 0; i < b.tail_bits; ++i) stuffed += StuffStep(s, b.TailBit(i));
-  return stuffed;
+// Runs one chunk through a stuff table.
+template <typename Table>
+inline void StuffChunk(const Table& table, unsigned chunk, unsigned& state, unsigned& stuffed) {
+  const StuffEntry e = table[state][chunk];
+  stuffed += e.stuffed;
+  state = e.next_state;
 }
 
 }  // namespace
 
 int FrameBitLength(const Frame& frame) {
-  PackedBytes b;
-  // SOF..DLC as one field: SOF 0 | ID | (SRR, IDE) 11 | ID low | RTR, r1, r0 000 | DLC.
-  const std::uint64_t dlc = frame.dlc & 0xFu;
+  const unsigned dlc = frame.dlc & 0xFu;
+  const unsigned bytes = std::min<unsigned>(frame.dlc, 8);
+  unsigned crc = 0;
+  unsigned state = 0;
+  unsigned stuffed = 0;
+  int header_bits = 0;
   if (frame.extended) {
-    const std::uint64_t base = (frame.id >> 18) & 0x7FFu;
-    const std::uint64_t low = frame.id & 0x3FFFFu;
-    b.Append((((base << 2 | 0b11u) << 18 | low) << 3) << 4 | dlc, 1 + 11 + 2 + 18 + 3 + 4);
+    // After SOF: ID[28:18] | SRR IDE = 11 | ID[17:0] | RTR r1 r0 = 000 | DLC: 38 bits.
+    const std::uint64_t h = ((((std::uint64_t{(frame.id >> 18) & 0x7FFu} << 2 | 0b11u) << 18 |
+                               (frame.id & 0x3FFFFu)) << 3) << 4) | dlc;
+    for (int shift = 32; shift >= 0; shift -= 8) crc = CrcByte(crc, static_cast<unsigned>(h >> shift) & 0xFFu);
+    StuffChunk(kStuff7, static_cast<unsigned>(h >> 32), state, stuffed);  // SOF + ID[28:23]
+    for (int shift = 24; shift >= 0; shift -= 8) {
+      StuffChunk(kStuff8, static_cast<unsigned>(h >> shift) & 0xFFu, state, stuffed);
+    }
+    header_bits = 39;
   } else {
-    b.Append((static_cast<std::uint64_t>(frame.id & 0x7FFu) << 3) << 4 | dlc, 1 + 11 + 3 + 4);
+    // After SOF: ID[10:0] | RTR IDE r0 = 000 | DLC: 18 bits.
+    const unsigned h = (frame.id & 0x7FFu) << 7 | dlc;
+    crc = CrcByte(CrcByte(CrcByte(0, h >> 16), (h >> 8) & 0xFFu), h & 0xFFu);
+    StuffChunk(kStuff3, h >> 16, state, stuffed);  // SOF + ID[10:9]
+    StuffChunk(kStuff8, (h >> 8) & 0xFFu, state, stuffed);
+    StuffChunk(kStuff8, h & 0xFFu, state, stuffed);
+    header_bits = 19;
   }
-  const int bytes = std::min<int>(frame.dlc, 8);
-  for (int i = 0; i < bytes; ++i) b.Append(frame.data[static_cast<std::size_t>(i)], 8);
-  b.Append(PackedCrc15(b), 15);
-  return b.count() + PackedStuffBitCount(b) + kCrcDelimiterAckEofBits + kIntermissionBits;
+  for (unsigned i = 0; i < bytes; ++i) {
+    const unsigned byte = frame.data[i];
+    crc = CrcByte(crc, byte);
+    StuffChunk(kStuff8, byte, state, stuffed);
+  }
+  StuffChunk(kStuff8, crc >> 7, state, stuffed);
+  StuffChunk(kStuff7, crc & 0x7Fu, state, stuffed);
+  return header_bits + 8 * static_cast<int>(bytes) + 15 + static_cast<int>(stuffed) +
+         kCrcDelimiterAckEofBits + kIntermissionBits;
 }
 
 int ReferenceFrameBitLength(const Frame& frame) {

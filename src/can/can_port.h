@@ -25,6 +25,8 @@ class VirtualBusPort final : public CanPort {
   bool Receive(Frame& frame, TimeNs& timestamp) override {
     return bus_->Receive(port_, frame, timestamp);
   }
+  /// Frames delivered to this port and not yet received.
+  std::size_t RxPending() const { return bus_->RxPending(port_); }
 
  private:
   VirtualBus* bus_;

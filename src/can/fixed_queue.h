@@ -30,6 +30,13 @@ class FixedQueue {
     return true;
   }
 
+  /// Removes the oldest item (Front); the queue must not be empty.
+  void Drop() {
+    EHSTEER_CHECK(size_ > 0);
+    head_ = head_ + 1 == items_.size() ? 0 : head_ + 1;
+    --size_;
+  }
+
   const T& Front() const {
     EHSTEER_CHECK(size_ > 0);
     return items_[head_];

@@ -54,10 +54,6 @@ void VirtualBus::AddSink(FrameSink* sink) {
   sinks_[static_cast<std::size_t>(sink_count_++)] = sink;
 }
 
-void VirtualBus::CheckPort(int port) const {
-  EHSTEER_CHECK(port >= 0 && port < static_cast<int>(ports_.size()));
-}
-
 bool VirtualBus::Send(int port, const Frame& frame, TimeNs now) {
   CheckPort(port);
   Port& p = ports_[static_cast<std::size_t>(port)];
@@ -70,42 +66,56 @@ bool VirtualBus::Send(int port, const Frame& frame, TimeNs now) {
     ++stats_.tx_overflows;
     return false;
   }
+  ++tx_pending_;
   return true;
 }
 
 bool VirtualBus::StartNext(TimeNs now) {
-  // Earliest moment any head-of-queue frame may start.
+  // One pass over the head-of-queue frames: the earliest queue time, the best (lowest key,
+  // then lowest port) among those queued by free_at_, and the best among those queued at the
+  // earliest time. The next frame starts at max(free_at_, earliest); if that is free_at_, every
+  // frame queued by then contends, otherwise only those queued at `earliest`.
   bool any = false;
   TimeNs earliest = 0;
-  for (const Port& p : ports_) {
+  int by_free = -1, at_earliest = -1;
+  std::uint32_t key_free = 0, key_earliest = 0;
+  const int count = static_cast<int>(ports_.size());
+  for (int i = 0; i < count; ++i) {
+    const Port& p = ports_[static_cast<std::size_t>(i)];
     if (p.tx.Empty()) continue;
-    const TimeNs t = p.tx.Front().queued_ns;
-    if (!any || t < earliest) earliest = t;
-    any = true;
+    const TxEntry& e = p.tx.Front();
+    const std::uint32_t key = ArbitrationKey(e.frame);
+    if (e.queued_ns <= free_at_ && (by_free < 0 || key < key_free)) {
+      by_free = i;
+      key_free = key;
+    }
+    if (!any || e.queued_ns < earliest) {
+      any = true;
+      earliest = e.queued_ns;
+      at_earliest = i;
+      key_earliest = key;
+    } else if (e.queued_ns == earliest && key < key_earliest) {
+      at_earliest = i;
+      key_earliest = key;
+    }
   }
   if (!any) return false;
   const TimeNs start = std::max(free_at_, earliest);
   if (start > now) return false;
-
-  int winner = -1;
-  std::uint32_t best_key = 0;
-  for (int i = 0; i < static_cast<int>(ports_.size()); ++i) {
-    const Port& p = ports_[static_cast<std::size_t>(i)];
-    if (p.tx.Empty() || p.tx.Front().queued_ns > start) continue;
-    const std::uint32_t key = ArbitrationKey(p.tx.Front().frame);
-    if (winner < 0 || key < best_key) {
-      winner = i;
-      best_key = key;
-    }
-  }
+  const int winner = earliest <= free_at_ ? by_free : at_earliest;
   EHSTEER_CHECK(winner >= 0);
-  TxEntry entry;
-  ports_[static_cast<std::size_t>(winner)].tx.Pop(entry);
+  Port& w = ports_[static_cast<std::size_t>(winner)];
+  on_wire_frame_ = w.tx.Front().frame;
+  w.tx.Drop();
+  --tx_pending_;
+  if (w.last_bits == 0 || !(on_wire_frame_ == w.last_frame)) {
+    w.last_frame = on_wire_frame_;
+    w.last_bits = FrameBitLength(on_wire_frame_);
+  }
   on_wire_ = true;
   on_wire_port_ = winner;
-  on_wire_frame_ = entry.frame;
   on_wire_start_ = start;
-  on_wire_end_ = start + static_cast<TimeNs>(FrameBitLength(entry.frame)) * bit_ns_;
+  on_wire_end_ = start + static_cast<TimeNs>(w.last_bits) * bit_ns_;
   return true;
 }
 
@@ -132,40 +142,21 @@ void VirtualBus::Deliver() {
   on_wire_port_ = -1;
 }
 
-void VirtualBus::AdvanceTo(TimeNs now) {
-  if (now < now_) return;
+void VirtualBus::Run(TimeNs now) {
   while (true) {
     if (on_wire_) {
       if (on_wire_end_ > now) break;
       Deliver();
     }
-    if (!StartNext(now)) break;
+    if (tx_pending_ == 0 || !StartNext(now)) break;
   }
-  now_ = now;
 }
 
-bool VirtualBus::Receive(int port, Frame& frame, TimeNs& timestamp) {
-  CheckPort(port);
-  RxEntry entry;
-  if (!ports_[static_cast<std::size_t>(port)].rx.Pop(entry)) return false;
-  frame = entry.frame;
-  timestamp = entry.delivered_ns;
-  return true;
-}
-
-bool VirtualBus::Idle() const {
-  if (on_wire_) return false;
-  return std::all_of(ports_.begin(), ports_.end(), [](const Port& p) { return p.tx.Empty(); });
-}
+bool VirtualBus::Idle() const { return !on_wire_ && tx_pending_ == 0; }
 
 std::size_t VirtualBus::TxPending(int port) const {
   CheckPort(port);
   return ports_[static_cast<std::size_t>(port)].tx.Size();
-}
-
-std::size_t VirtualBus::RxPending(int port) const {
-  CheckPort(port);
-  return ports_[static_cast<std::size_t>(port)].rx.Size();
 }
 
 TimeNs VirtualBus::BusyNs() const {

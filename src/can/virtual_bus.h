@@ -16,6 +16,9 @@
 // Time only moves forward: AdvanceTo(t) with t before Now() does nothing, and a frame sent with
 // a time before Now() is treated as sent at Now().
 // Capacities are fixed in VirtualBusParams: after construction and Attach() nothing allocates.
+// Per-frame bookkeeping is kept small for the simulation's hot loop: AdvanceTo returns at once
+// when no frame is on the wire or queued, and each port remembers its last frame and that
+// frame's length, so a frame repeated bit for bit is not measured again (the same length).
 // A full transmit FIFO rejects the frame (Send returns false); a full receive FIFO drops the
 // newly delivered frame, like a controller overrun. Both are counted.
 #pragma once
@@ -28,6 +31,7 @@
 #include "can/fixed_queue.h"
 #include "can/frame.h"
 #include "can/frame_sink.h"
+#include "common/error.h"
 #include "common/time.h"
 
 namespace ehsteer::can {
@@ -78,9 +82,22 @@ class VirtualBus {
   void AddSink(FrameSink* sink);
 
   bool Send(int port, const Frame& frame, TimeNs now);
-  void AdvanceTo(TimeNs now);
+  void AdvanceTo(TimeNs now) {
+    if (now < now_) return;
+    if (on_wire_ || tx_pending_ > 0) Run(now);
+    now_ = now;
+  }
   /// Oldest frame delivered to `port`, with its delivery time; false when none.
-  bool Receive(int port, Frame& frame, TimeNs& timestamp);
+  bool Receive(int port, Frame& frame, TimeNs& timestamp) {
+    CheckPort(port);
+    Port& p = ports_[static_cast<std::size_t>(port)];
+    if (p.rx.Empty()) return false;
+    const RxEntry& entry = p.rx.Front();
+    frame = entry.frame;
+    timestamp = entry.delivered_ns;
+    p.rx.Drop();
+    return true;
+  }
 
   TimeNs Now() const { return now_; }
   TimeNs BitTimeNs() const { return bit_ns_; }
@@ -90,7 +107,10 @@ class VirtualBus {
   /// True when no frame is on the wire and no port has one queued.
   bool Idle() const;
   std::size_t TxPending(int port) const;
-  std::size_t RxPending(int port) const;
+  std::size_t RxPending(int port) const {
+    CheckPort(port);
+    return ports_[static_cast<std::size_t>(port)].rx.Size();
+  }
 
   /// Bus-busy time up to Now(), including the elapsed part of a frame still on the wire.
   TimeNs BusyNs() const;
@@ -115,9 +135,15 @@ class VirtualBus {
     FixedQueue<TxEntry> tx;
     FixedQueue<RxEntry> rx;
     PortStats stats;
+    Frame last_frame;   ///< the last frame this port put on the wire
+    int last_bits = 0;  ///< its FrameBitLength; 0 before the first
   };
 
-  void CheckPort(int port) const;
+  void CheckPort(int port) const {
+    EHSTEER_CHECK(port >= 0 && port < static_cast<int>(ports_.size()));
+  }
+  /// AdvanceTo's work when a frame is on the wire or queued.
+  void Run(TimeNs now);
   /// Starts the next frame if one may start at or before `now`; false if none.
   bool StartNext(TimeNs now);
   void Deliver();
@@ -135,6 +161,7 @@ class VirtualBus {
   Frame on_wire_frame_;
   TimeNs on_wire_start_ = 0;
   TimeNs on_wire_end_ = 0;
+  std::size_t tx_pending_ = 0;  ///< frames in all transmit FIFOs
   BusStats stats_;
 };
 

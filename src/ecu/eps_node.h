@@ -29,6 +29,13 @@ class EpsNode {
   /// Runs the module; `encoder_column_deg` is its motor encoder in column degrees. Returns the
   /// motor torque command (0: motor released). Never throws.
   double Tick(TimeNs now, double encoder_column_deg);
+  /// Earliest time Tick has work of its own (a control step, a delayed target coming due). A
+  /// Tick before it with no frame waiting changes nothing and returns motor_torque_nm(), so a
+  /// caller may skip it (sim::HilRig does).
+  TimeNs NextDueNs() const {
+    return count_ > 0 && pending_[static_cast<std::size_t>(head_)].due < next_control_
+               ? pending_[static_cast<std::size_t>(head_)].due : next_control_;
+  }
   double motor_torque_nm() const { return torque_; }
   /// The controller's last outputs (reference, torque limit in force, saturation).
   const control::EpsControllerOutputs& last_outputs() const { return last_; }

@@ -41,14 +41,7 @@ vehicle::Enu GnssNode::DeadReckoned() const {
 }
 
 void GnssNode::Tick(TimeNs now, const GnssTruth& truth) {
-  if (!started_) {
-    started_ = true;
-    claim_.Start(now);
-  }
-  can::Frame f;
-  TimeNs ts = 0;
-  while (ch1_->Receive(f, ts)) claim_.OnFrame(f, ts);
-  claim_.Tick(now);
+  claim_.Service(now);  // it listens to nothing but address claims
 
   // Sensors: INS every 10 ms, Doppler speed with the INS, fixes at 5 Hz with latency.
   if (ins_.Step({truth.yaw_rad, truth.yaw_rate_rad_s}, now)) {

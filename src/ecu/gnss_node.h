@@ -80,7 +80,6 @@ class GnssNode {
   vehicle::InsHeading ins_;
   std::mt19937 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
-  bool started_ = false;
   bool have_fix_ = false;
   vehicle::GnssFix fix_;
   // Dead-reckoning odometer: a running sum of displacement, sampled every millisecond into a

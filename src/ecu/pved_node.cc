@@ -1,5 +1,7 @@
 #include "ecu/pved_node.h"
 
+#include <algorithm>
+
 #include "can/j1939.h"
 #include "can/messages.h"
 #include "common/error.h"
@@ -23,9 +25,13 @@ PvedNode::PvedNode(const PvedNodeConfig& config, can::CanPort& channel2)
   config_.Validate();
 }
 
-void PvedNode::SetEstimatedFlowPct(double extend_pct, double retract_pct) {
-  extend_pct_ = extend_pct;
-  retract_pct_ = retract_pct;
+TimeNs PvedNode::NextDueAfterTick() const {
+  // The first poll that sees the command too old: now - command_time + poll > timeout.
+  const TimeNs timeout = have_command_ && !timed_out_
+                             ? command_time_ + config_.command_timeout_ns - config_.poll_period_ns + 1
+                             : can::AddressClaimer::kNeverNs;
+  const TimeNs status = std::max(next_status_, claim_.SendableFromNs());
+  return std::min({timeout, status, claim_.NextDueNs()});
 }
 
 void PvedNode::Tick(TimeNs now) {
@@ -65,6 +71,7 @@ void PvedNode::Tick(TimeNs now) {
                          : (setpoint_ > 0 ? can::ValveState::kExtend : can::ValveState::kRetract);
     ch2_->Send(can::Encode(msg, claim_.address()), now);
   }
+  next_due_ = NextDueAfterTick();
 }
 
 }  // namespace ehsteer::ecu

@@ -32,17 +32,26 @@ class PvedNode {
  public:
   PvedNode(const PvedNodeConfig& config, can::CanPort& channel2);
   void Tick(TimeNs now);
+  /// Earliest time Tick has work of its own (start, the command timeout's poll, Estimated Flow,
+  /// the address claim's timers). A Tick before it with no frame waiting changes nothing, so a
+  /// caller may skip it (sim::HilRig does). Computed at the end of each Tick.
+  TimeNs NextDueNs() const { return next_due_; }
   /// Spool command in [-1, 1] for the plant (0 when blocked).
   double spool_command() const { return blocked_ ? 0.0 : setpoint_ / 250.0; }
   bool blocked() const { return blocked_; }
   bool timed_out() const { return timed_out_; }
   /// The plant reports the metered flow for the Estimated Flow message [% of the pump flow].
-  void SetEstimatedFlowPct(double extend_pct, double retract_pct);
+  void SetEstimatedFlowPct(double extend_pct, double retract_pct) {
+    extend_pct_ = extend_pct;
+    retract_pct_ = retract_pct;
+  }
   std::uint64_t malformed_frames() const { return malformed_; }
   /// Delivery time of the last valve command received; -1 before the first.
   TimeNs last_command_ns() const { return have_command_ ? command_time_ : -1; }
 
  private:
+  TimeNs NextDueAfterTick() const;
+
   PvedNodeConfig config_;
   can::CanPort* ch2_;
   can::AddressClaimer claim_;
@@ -56,6 +65,7 @@ class PvedNode {
   double extend_pct_ = 0.0;
   double retract_pct_ = 0.0;
   std::uint64_t malformed_ = 0;
+  TimeNs next_due_ = 0;  ///< NextDueNs: 0 until the first Tick
 };
 
 }  // namespace ehsteer::ecu

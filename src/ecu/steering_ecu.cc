@@ -512,6 +512,7 @@ void SteeringEcu::Tick(TimeNs now) {
     next_control_ = (next_control_ == 0 ? now : next_control_) + config_.control_period_ns;
     if (next_control_ <= now) next_control_ = now + config_.control_period_ns;
   }
+  next_due_ = std::min({next_status_, next_control_, claim1_.NextDueNs(), claim2_.NextDueNs()});
 }
 
 }  // namespace ehsteer::ecu

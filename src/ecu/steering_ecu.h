@@ -184,6 +184,10 @@ class SteeringEcu {
   SteeringEcu(const SteeringEcuConfig& config, can::CanPort& channel1, can::CanPort& channel2);
   /// Call at least every control period; runs the control step when one is due.
   void Tick(TimeNs now);
+  /// Earliest time Tick has work of its own (start, control step, Guidance Machine Status, the
+  /// address claims' timers). A Tick before it with no frame waiting on either channel changes
+  /// nothing, so a caller may skip it (sim::HilRig does). Computed at the end of each Tick.
+  TimeNs NextDueNs() const { return next_due_; }
   const SteeringEcuStatus& status() const { return status_; }
   const SteeringEcuConfig& config() const { return config_; }
 
@@ -249,6 +253,7 @@ class SteeringEcu {
   std::array<std::uint8_t, 2> last_raw_{};  ///< the wheel-angle frame's bytes, for repeats
   TimeNs repeat_since_ = -1;                ///< the first frame of the current identical run
   TimeNs next_status_ = 0;
+  TimeNs next_due_ = 0;  ///< NextDueNs: 0 until the first Tick
 };
 
 }  // namespace ehsteer::ecu

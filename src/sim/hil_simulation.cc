@@ -101,15 +101,17 @@ class TargetSourceNode {
   TargetSourceNode(const TargetProfile& profile, const ecu::SteeringEcuConfig& ecu, can::CanPort& ch1)
       : profile_(profile), ecu_(ecu), ch1_(&ch1), claim_(ecu::PathTrackerConfig{}.name, ecu.target_source_address, ch1) {}
   void Reengage(TimeNs now) { off_until_ = now + kReengageOffNs; }
+  /// Earliest time Tick has work of its own (start, the next message, the claim's timers);
+  /// before it, a Tick with no frame waiting changes nothing.
+  TimeNs NextDueNs() const { return next_due_; }
   void Tick(TimeNs now) {
-    if (!started_) {
-      started_ = true;
-      claim_.Start(now);
-    }
-    can::Frame f;
-    TimeNs ts = 0;
-    while (ch1_->Receive(f, ts)) claim_.OnFrame(f, ts);
-    claim_.Tick(now);
+    Run(now);
+    next_due_ = std::min(claim_.NextDueNs(), std::max(next_, claim_.SendableFromNs()));
+  }
+
+ private:
+  void Run(TimeNs now) {
+    claim_.Service(now);  // it listens to nothing but address claims
     if (!claim_.CanSend(now) || now < next_) return;
     const double target = profile_.At(ToSeconds(now));
     const bool on = now >= off_until_;
@@ -128,14 +130,13 @@ class TargetSourceNode {
     ch1_->Send(can::Encode(msg), now);
   }
 
- private:
   TargetProfile profile_;
   ecu::SteeringEcuConfig ecu_;
   can::CanPort* ch1_;
   can::AddressClaimer claim_;
-  bool started_ = false;
   TimeNs next_ = 0;
   TimeNs off_until_ = 0;
+  TimeNs next_due_ = 0;
 };
 
 namespace {
@@ -153,6 +154,8 @@ HilRig::HilRig(const SimConfig& config, can::VirtualBus& bus1, can::VirtualBus& 
     : config_(config),
       ehpv_(config.system == SteeringSystem::kEhpv),
       interposer_(interposer),
+      bus1_(&bus1),
+      bus2_(&bus2),
       target_port_(bus1),
       eps_port_(bus1),
       pved_port_(bus2),
@@ -263,13 +266,34 @@ can::CanPort& HilRig::PortFor(NodeRole role, can::CanPort& port) {
 
 void HilRig::Reengage(TimeNs now) { target_->Reengage(now); }
 
+bool HilRig::Due(TimeNs now, TimeNs due, bool delivered, const can::VirtualBusPort& port) const {
+  return interposer_ != nullptr || now >= due || (delivered && port.RxPending() > 0);
+}
+
 void HilRig::ServiceNodes(TimeNs now) {
   if (tractor_) ServiceField(now);
-  if (!tracker_ && !external_tracker_) target_->Tick(now);
-  // The ECU's control runs 1 ms after the sensor samples: unsynchronised nodes.
-  if (ecu_ && now >= ecu_phase_ns_) ecu_->Tick(now);
-  pved_.Tick(now);
-  if (!ehpv_) in_.eps_torque_nm = eps_.Tick(now, plant_.hydrostatic().motor_encoder_deg());
+  // A node is ticked when a frame waits for it or a deadline of its own is due: a tick at any
+  // other time changes nothing (NextDueNs). A frame can only wait if its bus delivered one since
+  // the last call (a ticked node drains its ports). Behind an interposer (fault injection) the
+  // rig cannot see what waits, so every node is ticked every call as before.
+  const std::uint64_t delivered1 = bus1_->Stats().frames_delivered;
+  const std::uint64_t delivered2 = bus2_->Stats().frames_delivered;
+  const bool new1 = delivered1 != seen1_, new2 = delivered2 != seen2_;
+  seen1_ = delivered1;
+  seen2_ = delivered2;
+  if (!tracker_ && !external_tracker_ && Due(now, target_->NextDueNs(), new1, target_port_)) {
+    target_->Tick(now);
+  }
+  // The ECU's control runs 1 ms after the sensor samples: unsynchronised nodes. Its first
+  // NextDueNs is 0, so the frames that waited for its start are read at once.
+  if (ecu_ && now >= ecu_phase_ns_ &&
+      (Due(now, ecu_->NextDueNs(), new1, *ecu_port1_) || (new2 && ecu_port2_->RxPending() > 0))) {
+    ecu_->Tick(now);
+  }
+  if (Due(now, pved_.NextDueNs(), new2, pved_port_)) pved_.Tick(now);
+  if (!ehpv_ && Due(now, eps_.NextDueNs(), new1, eps_port_)) {
+    in_.eps_torque_nm = eps_.Tick(now, plant_.hydrostatic().motor_encoder_deg());
+  }
   const auto& o = plant_.outputs();
   const double pct = config_.pump_flow_lpm > 0.0 ? 100.0 * o.ehpv_flow_lpm / config_.pump_flow_lpm : 0.0;
   pved_.SetEstimatedFlowPct(o.spool > 0 ? pct : 0.0, o.spool < 0 ? pct : 0.0);

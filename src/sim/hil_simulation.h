@@ -123,7 +123,9 @@ class PortInterposer {
 /// Everything of the rig but the buses (and, optionally, the steering ECU): target source,
 /// PVED-CC, EPS module, sensor and the plant. The in-process simulation and the real-time plant
 /// process (`ehsteer plant`) drive the same rig. Call ServiceNodes every millisecond and
-/// StepPlant every plant step.
+/// StepPlant every plant step. ServiceNodes ticks a node only when a frame waits for it or one
+/// of its own deadlines is due (the nodes' NextDueNs), which gives the same outputs as ticking
+/// every node every millisecond.
 class TargetSourceNode;
 class HilRig {
  public:
@@ -162,11 +164,19 @@ class HilRig {
 
  private:
   void ServiceField(TimeNs now);
+  /// Whether a node must be ticked at `now`: its own deadline `due` has come, a frame waits on
+  /// its port (only possible when its bus `delivered` frames since the last ServiceNodes: every
+  /// ticked node drains its ports), or an interposer hides the port.
+  bool Due(TimeNs now, TimeNs due, bool delivered, const can::VirtualBusPort& port) const;
   can::CanPort& PortFor(NodeRole role, can::CanPort& port);
 
   SimConfig config_;
   bool ehpv_;
   PortInterposer* interposer_;
+  can::VirtualBus* bus1_;
+  can::VirtualBus* bus2_;
+  std::uint64_t seen1_ = ~std::uint64_t{0};  ///< frames_delivered of bus 1 at the last ServiceNodes
+  std::uint64_t seen2_ = ~std::uint64_t{0};
   can::VirtualBusPort target_port_, eps_port_, pved_port_, sensor_port_;
   can::CanPort* sensor_tx_;
   std::unique_ptr<can::VirtualBusPort> ecu_port1_, ecu_port2_;
