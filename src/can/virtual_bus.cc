@@ -1,6 +1,7 @@
 #include "can/virtual_bus.h"
 
 #include <algorithm>
+#include <cstring>
 #include <string>
 
 #include "can/bit_timing.h"
@@ -13,6 +14,14 @@ namespace {
 bool IsValidFrame(const Frame& f) {
   if (f.dlc > 8) return false;
   return f.extended ? f.id <= kExtendedIdMask : f.id <= kStandardIdMask;
+}
+
+// The fields FrameBitLength reads, compared without a library call (the data as one word).
+bool SameBits(const Frame& a, const Frame& b) {
+  std::uint64_t da = 0, db = 0;
+  std::memcpy(&da, a.data.data(), sizeof da);
+  std::memcpy(&db, b.data.data(), sizeof db);
+  return a.id == b.id && a.extended == b.extended && a.dlc == b.dlc && da == db;
 }
 
 void RequirePositiveInt(const char* field, int value) {
@@ -108,7 +117,7 @@ bool VirtualBus::StartNext(TimeNs now) {
   on_wire_frame_ = w.tx.Front().frame;
   w.tx.Drop();
   --tx_pending_;
-  if (w.last_bits == 0 || !(on_wire_frame_ == w.last_frame)) {
+  if (w.last_bits == 0 || !SameBits(on_wire_frame_, w.last_frame)) {
     w.last_frame = on_wire_frame_;
     w.last_bits = FrameBitLength(on_wire_frame_);
   }

@@ -274,29 +274,55 @@ void HilRig::ServiceNodes(TimeNs now) {
   if (tractor_) ServiceField(now);
   // A node is ticked when a frame waits for it or a deadline of its own is due: a tick at any
   // other time changes nothing (NextDueNs). A frame can only wait if its bus delivered one since
-  // the last call (a ticked node drains its ports). Behind an interposer (fault injection) the
-  // rig cannot see what waits, so every node is ticked every call as before.
+  // the last call (a ticked node drains its ports), so with no delivery and before the earliest
+  // deadline of all (quiet_until_) no node is looked at. Behind an interposer (fault injection)
+  // the rig cannot see what waits, so every node is ticked every call as before.
   const std::uint64_t delivered1 = bus1_->Stats().frames_delivered;
   const std::uint64_t delivered2 = bus2_->Stats().frames_delivered;
   const bool new1 = delivered1 != seen1_, new2 = delivered2 != seen2_;
-  seen1_ = delivered1;
-  seen2_ = delivered2;
-  if (!tracker_ && !external_tracker_ && Due(now, target_->NextDueNs(), new1, target_port_)) {
-    target_->Tick(now);
+  if (new1 || new2 || now >= quiet_until_ || interposer_ != nullptr) {
+    seen1_ = delivered1;
+    seen2_ = delivered2;
+    TickNodes(now, new1, new2);
+  }
+  // The PVED-CC's Estimated Flow reports the plant as it is now; handed over before its next
+  // tick (TickNodes), the same values a hand-over at every call gives.
+  const auto& o = plant_.outputs();
+  flow_spool_ = o.spool;
+  flow_lpm_ = o.ehpv_flow_lpm;
+  have_flow_ = true;
+}
+
+void HilRig::TickNodes(TimeNs now, bool new1, bool new2) {
+  TimeNs quiet = can::AddressClaimer::kNeverNs;
+  if (!tracker_ && !external_tracker_) {
+    if (Due(now, target_->NextDueNs(), new1, target_port_)) target_->Tick(now);
+    quiet = std::min(quiet, target_->NextDueNs());
   }
   // The ECU's control runs 1 ms after the sensor samples: unsynchronised nodes. Its first
   // NextDueNs is 0, so the frames that waited for its start are read at once.
-  if (ecu_ && now >= ecu_phase_ns_ &&
-      (Due(now, ecu_->NextDueNs(), new1, *ecu_port1_) || (new2 && ecu_port2_->RxPending() > 0))) {
-    ecu_->Tick(now);
+  if (ecu_) {
+    if (now >= ecu_phase_ns_ &&
+        (Due(now, ecu_->NextDueNs(), new1, *ecu_port1_) || (new2 && ecu_port2_->RxPending() > 0))) {
+      ecu_->Tick(now);
+    }
+    quiet = std::min(quiet, std::max(ecu_phase_ns_, ecu_->NextDueNs()));
   }
-  if (Due(now, pved_.NextDueNs(), new2, pved_port_)) pved_.Tick(now);
-  if (!ehpv_ && Due(now, eps_.NextDueNs(), new1, eps_port_)) {
-    in_.eps_torque_nm = eps_.Tick(now, plant_.hydrostatic().motor_encoder_deg());
+  if (Due(now, pved_.NextDueNs(), new2, pved_port_)) {
+    if (have_flow_) {
+      const double pct = config_.pump_flow_lpm > 0.0 ? 100.0 * flow_lpm_ / config_.pump_flow_lpm : 0.0;
+      pved_.SetEstimatedFlowPct(flow_spool_ > 0 ? pct : 0.0, flow_spool_ < 0 ? pct : 0.0);
+    }
+    pved_.Tick(now);
   }
-  const auto& o = plant_.outputs();
-  const double pct = config_.pump_flow_lpm > 0.0 ? 100.0 * o.ehpv_flow_lpm / config_.pump_flow_lpm : 0.0;
-  pved_.SetEstimatedFlowPct(o.spool > 0 ? pct : 0.0, o.spool < 0 ? pct : 0.0);
+  quiet = std::min(quiet, pved_.NextDueNs());
+  if (!ehpv_) {
+    if (Due(now, eps_.NextDueNs(), new1, eps_port_)) {
+      in_.eps_torque_nm = eps_.Tick(now, plant_.hydrostatic().motor_encoder_deg());
+    }
+    quiet = std::min(quiet, eps_.NextDueNs());
+  }
+  quiet_until_ = quiet;
 }
 
 void HilRig::SetOpenLoopSetPoint(double ehpv_command, double opposing_n) {

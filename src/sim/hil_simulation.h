@@ -168,6 +168,8 @@ class HilRig {
   /// its port (only possible when its bus `delivered` frames since the last ServiceNodes: every
   /// ticked node drains its ports), or an interposer hides the port.
   bool Due(TimeNs now, TimeNs due, bool delivered, const can::VirtualBusPort& port) const;
+  /// ServiceNodes' work when a frame was delivered or a deadline is due.
+  void TickNodes(TimeNs now, bool new1, bool new2);
   can::CanPort& PortFor(NodeRole role, can::CanPort& port);
 
   SimConfig config_;
@@ -177,6 +179,10 @@ class HilRig {
   can::VirtualBus* bus2_;
   std::uint64_t seen1_ = ~std::uint64_t{0};  ///< frames_delivered of bus 1 at the last ServiceNodes
   std::uint64_t seen2_ = ~std::uint64_t{0};
+  TimeNs quiet_until_ = 0;      ///< the earliest NextDueNs of the rig's nodes after the last TickNodes
+  bool have_flow_ = false;      ///< the plant's spool and EHPV flow at the last ServiceNodes
+  double flow_spool_ = 0.0;
+  double flow_lpm_ = 0.0;
   can::VirtualBusPort target_port_, eps_port_, pved_port_, sensor_port_;
   can::CanPort* sensor_tx_;
   std::unique_ptr<can::VirtualBusPort> ecu_port1_, ecu_port2_;

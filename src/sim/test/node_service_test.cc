@@ -5,6 +5,8 @@
 // every plant step.
 #include <gtest/gtest.h>
 
+#include <vector>
+
 #include "sim/hil_simulation.h"
 
 namespace ehsteer::sim {
@@ -15,10 +17,29 @@ class PassThrough final : public PortInterposer {
   can::CanPort& Wrap(NodeRole, can::CanPort& port) override { return port; }
 };
 
+// Every frame delivered on a bus, with its time and channel.
+class Recorder final : public can::FrameSink {
+ public:
+  void OnFrame(const can::Frame& frame, TimeNs timestamp, int channel) override {
+    frames.push_back({frame, timestamp, channel});
+  }
+  struct Entry {
+    can::Frame frame;
+    TimeNs t;
+    int channel;
+    bool operator==(const Entry&) const = default;
+  };
+  std::vector<Entry> frames;
+};
+
 struct Lane {
   explicit Lane(const SimConfig& c, PortInterposer* interposer)
-      : bus1(ChannelParams(1)), bus2(ChannelParams(2)), rig(c, bus1, bus2, /*with_ecu=*/true, true, interposer) {}
+      : bus1(ChannelParams(1)), bus2(ChannelParams(2)), rig(c, bus1, bus2, /*with_ecu=*/true, true, interposer) {
+    bus1.AddSink(&recorder);
+    bus2.AddSink(&recorder);
+  }
   can::VirtualBus bus1, bus2;
+  Recorder recorder;
   HilRig rig;
 };
 
@@ -63,6 +84,13 @@ void ExpectSameRun(const SimConfig& c, double seconds, double reengage_s = -1.0)
   EXPECT_EQ(ea.status_sent, eb.status_sent);
   EXPECT_EQ(ea.fault, eb.fault);
   EXPECT_GT(ea.commands_sent, 20u);  // the loop really ran
+  // Every frame on both channels, bit for bit and at the same time (the Estimated Flow frames
+  // carry the plant's flow: the hand-over to the PVED-CC is checked here too).
+  ASSERT_EQ(polled.recorder.frames.size(), gated.recorder.frames.size());
+  EXPECT_GT(gated.recorder.frames.size(), 100u);
+  for (std::size_t i = 0; i < gated.recorder.frames.size(); ++i) {
+    ASSERT_EQ(polled.recorder.frames[i], gated.recorder.frames[i]) << "frame " << i;
+  }
   EXPECT_EQ(ea.state, ecu::EcuState::kActive);
   for (auto [pa, pb] : {std::pair{&polled.bus1, &gated.bus1}, std::pair{&polled.bus2, &gated.bus2}}) {
     EXPECT_EQ(pa->Stats().frames_delivered, pb->Stats().frames_delivered);
