@@ -403,3 +403,55 @@ TEST(AddressClaimer, IgnoresMalformedAndForeignFrames) {
 
 }  // namespace
 }  // namespace ehsteer::can
+
+namespace ehsteer::can {
+namespace {
+
+// NextDueNs / SendableFromNs: what a node serviced only on frames and deadlines relies on.
+TEST(AddressClaimDeadlines, NameTheContentionEndAndNothingAfterIt) {
+  VirtualBus bus(VirtualBusParams{});
+  VirtualBusPort port(bus);
+  VirtualBusPort other(bus);
+  AddressClaimer c(MakeName(7, false), kContested, port);
+  EXPECT_EQ(c.NextDueNs(), AddressClaimer::kNeverNs);  // idle: Tick does nothing
+  EXPECT_EQ(c.SendableFromNs(), AddressClaimer::kNeverNs);
+  const TimeNs t0 = 3 * kNsPerMs;
+  c.Service(t0);  // starts the claim (the first call), drains, ticks
+  EXPECT_EQ(c.state(), State::kClaiming);
+  EXPECT_EQ(c.NextDueNs(), t0 + kContentionTimeNs);
+  EXPECT_EQ(c.SendableFromNs(), t0 + kContentionTimeNs);
+  EXPECT_FALSE(c.CanSend(t0 + kContentionTimeNs - 1));
+  EXPECT_TRUE(c.CanSend(t0 + kContentionTimeNs));
+  c.Tick(t0 + kContentionTimeNs);
+  EXPECT_EQ(c.state(), State::kClaimed);
+  EXPECT_EQ(c.NextDueNs(), AddressClaimer::kNeverNs);
+  // A lower NAME takes the address: Cannot Claim is due after the NAME's delay.
+  bus.AdvanceTo(t0 + kContentionTimeNs);
+  const TimeNs t1 = t0 + kContentionTimeNs + kNsPerMs;
+  other.Send(Encode(AddressClaimed{MakeName(1, false)}, kContested), t1);
+  bus.AdvanceTo(t1 + kNsPerMs);
+  c.Service(t1 + kNsPerMs);
+  EXPECT_EQ(c.state(), State::kCannotClaim);
+  EXPECT_EQ(bus.RxPending(0), 0u);  // Service drained the port
+  EXPECT_EQ(c.SendableFromNs(), AddressClaimer::kNeverNs);
+  const TimeNs due = c.NextDueNs();
+  EXPECT_GE(due, t1);
+  EXPECT_LE(due, t1 + kNsPerMs + 256 * kCannotClaimDelayStepNs);
+}
+
+TEST(AddressClaimDeadlines, ARefusedClaimIsDueAtOnce) {
+  VirtualBusParams p;
+  p.tx_queue_capacity = 1;
+  VirtualBus bus(p);
+  VirtualBusPort port(bus);
+  VirtualBusPort listener(bus);
+  ASSERT_TRUE(port.Send(Encode(AddressClaimed{MakeName(9, false)}, 0x20), 0));  // fills the FIFO
+  AddressClaimer c(MakeName(7, false), kContested, port);
+  c.Start(0);  // refused: the FIFO is full
+  EXPECT_EQ(c.Stats().send_refused, 1u);
+  EXPECT_EQ(c.NextDueNs(), 0);
+  EXPECT_EQ(c.SendableFromNs(), AddressClaimer::kNeverNs);
+}
+
+}  // namespace
+}  // namespace ehsteer::can

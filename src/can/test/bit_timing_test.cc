@@ -152,3 +152,32 @@ TEST(Arbitration, LowerIdentifierWinsAndStandardBeatsExtendedOnEqualBase) {
 
 }  // namespace
 }  // namespace ehsteer::can
+
+namespace ehsteer::can {
+namespace {
+
+TEST(FrameBits, TableLengthEqualsTheReferenceForEveryDlcCodeAndExtremeFrames) {
+  // DLC codes 9..15 (8 data bytes on the wire, the code in the DLC field), all-zero and
+  // all-one identifiers and data: the longest runs and the most stuff bits.
+  int checked = 0;
+  for (const bool extended : {false, true}) {
+    for (const std::uint32_t id : {0u, 0x7FFu, 0x1FFFFFFFu, 0x15555555u, 0x0AAAAAAAu}) {
+      for (int dlc = 0; dlc <= 15; ++dlc) {
+        for (const std::uint8_t fill : {0x00, 0xFF, 0x55, 0x0F, 0xF0, 0x83}) {
+          Frame f;
+          f.extended = extended;
+          f.id = id & (extended ? 0x1FFFFFFFu : 0x7FFu);
+          f.dlc = static_cast<std::uint8_t>(dlc);
+          f.data.fill(fill);
+          ASSERT_EQ(FrameBitLength(f), ReferenceFrameBitLength(f))
+              << "ext " << extended << " id " << f.id << " dlc " << dlc << " fill " << int{fill};
+          ++checked;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(checked, 2 * 5 * 16 * 6);
+}
+
+}  // namespace
+}  // namespace ehsteer::can

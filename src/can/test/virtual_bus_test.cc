@@ -311,3 +311,60 @@ TEST(VirtualBus, RejectsBadConfiguration) {
 
 }  // namespace
 }  // namespace ehsteer::can
+
+namespace ehsteer::can {
+namespace {
+
+// The per-port length cache: a frame repeated bit for bit keeps its length, a frame that
+// differs (other stuffing: no runs in its data) gets its own; every delivery is back to back.
+TEST(VirtualBusBookkeeping, RepeatedAndChangedFramesTakeTheirOwnLength) {
+  VirtualBus bus(Params250k());
+  const int tx = bus.Attach();
+  const int rx = bus.Attach();
+  const Frame a = MakeFrame(0x105, false, {0x00, 0x00, 0x00, 0x00});
+  const Frame b = MakeFrame(0x105, false, {0x55, 0x55, 0x55, 0x55});
+  ASSERT_NE(FrameBitLength(a), FrameBitLength(b));  // the test needs two lengths
+  const std::vector<Frame> sent{a, a, b, b, a};
+  for (const Frame& f : sent) ASSERT_TRUE(bus.Send(tx, f, 0));
+  bus.AdvanceTo(kNsPerS);
+  TimeNs expected = 0;
+  for (const Frame& f : sent) {
+    Frame got;
+    TimeNs t = 0;
+    ASSERT_TRUE(bus.Receive(rx, got, t));
+    expected += Duration(f, kBit250k);
+    EXPECT_EQ(got, f);
+    EXPECT_EQ(t, expected);
+  }
+  EXPECT_TRUE(bus.Idle());
+}
+
+// The bus idle, frames queued at different times: the earliest starts first whatever its
+// identifier; frames queued while it is on the wire then contend by identifier.
+TEST(VirtualBusBookkeeping, AnIdleBusStartsTheEarliestFrameThenArbitrates) {
+  VirtualBus bus(Params250k());
+  const int p0 = bus.Attach();
+  const int p1 = bus.Attach();
+  const int p2 = bus.Attach();
+  const int rx = bus.Attach();
+  const Frame high = MakeFrame(0x700, false, {1});
+  const Frame mid = MakeFrame(0x300, false, {2});
+  const Frame low = MakeFrame(0x100, false, {3});
+  ASSERT_TRUE(bus.Send(p2, high, 10'000));  // alone at 10 us
+  ASSERT_TRUE(bus.Send(p0, mid, 20'000));   // both while `high` is on the wire
+  ASSERT_TRUE(bus.Send(p1, low, 30'000));
+  bus.AdvanceTo(kNsPerS);
+  Frame got;
+  TimeNs t = 0;
+  ASSERT_TRUE(bus.Receive(rx, got, t));
+  EXPECT_EQ(got, high);
+  EXPECT_EQ(t, 10'000 + Duration(high, kBit250k));
+  ASSERT_TRUE(bus.Receive(rx, got, t));
+  EXPECT_EQ(got, low);
+  ASSERT_TRUE(bus.Receive(rx, got, t));
+  EXPECT_EQ(got, mid);
+  EXPECT_EQ(t, 10'000 + Duration(high, kBit250k) + Duration(low, kBit250k) + Duration(mid, kBit250k));
+}
+
+}  // namespace
+}  // namespace ehsteer::can
