@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cctype>
 #include <cmath>
 #include <functional>
@@ -49,18 +50,11 @@ void WriteCsvHeader(std::ostream& out, bool field, bool tracking) {
   out << "\n";
 }
 
-void WriteCsvRow(std::ostream& out, const sim::SimSeries& s, std::size_t i, bool field, const std::vector<double>& tracking_m) {
-  out << fmt::format("{:.3f},{:.4f},{:.4f},{:.4f},{:.1f},{:.4f},{:.3f},{:.3f},{:.3f},{:.1f},{:.3f},{:.3f},{:.3f},{:.4f}",
-                     s.t_s[i], s.target_deg[i], s.measured_deg[i], s.angle_deg[i], s.setpoint[i],
-                     s.spool[i], s.p_a_bar[i], s.p_b_bar[i], s.p_pump_bar[i], s.load_n[i],
-                     s.ehpv_flow_lpm[i], s.column_deg[i], s.deflection_deg[i], s.motor_torque_nm[i]);
-  if (field) {
-    out << fmt::format(",{:.4f},{:.4f},{:.3f},{:.4f}", s.x_m[i], s.y_m[i], s.yaw_deg[i], s.tracker_lateral_m[i]);
-    if (tracking_m.size() == s.t_s.size()) out << fmt::format(",{:.4f}", tracking_m[i]);
-  }
-  out << fmt::format(",{:.3f},{:.3f}", s.p_ls_bar[i], s.pump_flow_lpm[i]);
-  out << "\n";
-}
+// The widest value: "-" and 309 integer digits, the point and at most 4 decimals; a row holds
+// at most 21 values, their commas and the line end.
+constexpr std::size_t kMaxValueChars = 1 + 309 + 1 + 4;
+constexpr std::size_t kMaxRowChars = 21 * (kMaxValueChars + 1) + 1;
+constexpr std::size_t kCsvBufferChars = 64 * 1024;
 
 std::array<std::vector<double>*, 16> Columns(sim::SimSeries& s) {
   return {&s.t_s, &s.target_deg, &s.measured_deg, &s.angle_deg, &s.setpoint, &s.spool, &s.p_a_bar,
@@ -70,12 +64,61 @@ std::array<std::vector<double>*, 16> Columns(sim::SimSeries& s) {
 
 }  // namespace
 
+CsvRowWriter::CsvRowWriter(std::ostream& out) : out_(out), buffer_(kCsvBufferChars + kMaxRowChars) {}
+
+void CsvRowWriter::Fixed(double value, int decimals) {
+  const auto r = std::to_chars(buffer_.data() + used_, buffer_.data() + buffer_.size(), value,
+                               std::chars_format::fixed, decimals);
+  // Row() leaves kMaxRowChars free before each row, more than any row can take.
+  if (r.ec != std::errc{}) throw std::logic_error("CsvRowWriter: a value did not fit the row's space");
+  used_ = static_cast<std::size_t>(r.ptr - buffer_.data());
+}
+
+void CsvRowWriter::Row(const sim::SimSeries& s, std::size_t i, bool field, const std::vector<double>& tracking_m) {
+  if (buffer_.size() - used_ < kMaxRowChars) Flush();
+  auto value = [this](double v, int decimals) {
+    Fixed(v, decimals);
+    buffer_[used_++] = ',';
+  };
+  value(s.t_s[i], 3);
+  value(s.target_deg[i], 4);
+  value(s.measured_deg[i], 4);
+  value(s.angle_deg[i], 4);
+  value(s.setpoint[i], 1);
+  value(s.spool[i], 4);
+  value(s.p_a_bar[i], 3);
+  value(s.p_b_bar[i], 3);
+  value(s.p_pump_bar[i], 3);
+  value(s.load_n[i], 1);
+  value(s.ehpv_flow_lpm[i], 3);
+  value(s.column_deg[i], 3);
+  value(s.deflection_deg[i], 3);
+  value(s.motor_torque_nm[i], 4);
+  if (field) {
+    value(s.x_m[i], 4);
+    value(s.y_m[i], 4);
+    value(s.yaw_deg[i], 3);
+    value(s.tracker_lateral_m[i], 4);
+    if (tracking_m.size() == s.t_s.size()) value(tracking_m[i], 4);
+  }
+  value(s.p_ls_bar[i], 3);
+  Fixed(s.pump_flow_lpm[i], 3);
+  buffer_[used_++] = '\n';
+}
+
+void CsvRowWriter::Flush() {
+  if (used_ > 0) out_.write(buffer_.data(), static_cast<std::streamsize>(used_));
+  used_ = 0;
+}
+
 void WriteRunCsv(const std::string& path, const sim::SimSeries& s, const std::vector<double>& tracking_m) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error(fmt::format("cannot write {}", path));
   const bool field = s.x_m.size() == s.t_s.size() && !s.x_m.empty();
   WriteCsvHeader(out, field, field && tracking_m.size() == s.t_s.size());
-  for (std::size_t i = 0; i < s.t_s.size(); ++i) WriteCsvRow(out, s, i, field, tracking_m);
+  CsvRowWriter rows(out);
+  for (std::size_t i = 0; i < s.t_s.size(); ++i) rows.Row(s, i, field, tracking_m);
+  rows.Flush();
   out.flush();
   if (!out) throw std::runtime_error(fmt::format("error writing {}", path));
 }
@@ -83,7 +126,7 @@ void WriteRunCsv(const std::string& path, const sim::SimSeries& s, const std::ve
 RunStream::RunStream(const std::string& csv_path, const std::string& plot_csv_path, std::size_t bucket_rows,
                      double metrics_from_s, bool keep_pressures, bool keep_signals)
     : csv_path_(csv_path), plot_path_(plot_csv_path), bucket_rows_(bucket_rows), from_s_(metrics_from_s),
-      keep_pressures_(keep_pressures), keep_signals_(keep_signals) {
+      keep_pressures_(keep_pressures), keep_signals_(keep_signals), csv_rows_(csv_), plot_rows_(plot_) {
   csv_.open(csv_path);
   if (!csv_) throw std::runtime_error(fmt::format("cannot write {}", csv_path));
   WriteCsvHeader(csv_, false, false);
@@ -98,7 +141,7 @@ RunStream::RunStream(const std::string& csv_path, const std::string& plot_csv_pa
 void RunStream::OnRows(const sim::SimSeries& rows) {
   for (std::size_t i = 0; i < rows.t_s.size(); ++i) {
     const double t = rows.t_s[i];
-    WriteCsvRow(csv_, rows, i, false, {});
+    csv_rows_.Row(rows, i, false, {});
     if (!std::isfinite(rows.target_deg[i])) streamed_.have_target = false;
     if (!std::isfinite(rows.load_n[i]) || !std::isfinite(rows.measured_deg[i])) {
       if (diverged_.empty()) {
@@ -132,6 +175,8 @@ void RunStream::OnRows(const sim::SimSeries& rows) {
 void RunStream::Finish() {
   if (!window_loads_n_.empty()) streamed_.p95_load_n = PercentileAbs(window_loads_n_, 95.0);
   if (!plot_path_.empty()) FlushBucket();
+  csv_rows_.Flush();
+  plot_rows_.Flush();
   csv_.flush();
   if (!csv_) throw std::runtime_error(fmt::format("error writing {}", csv_path_));
   if (!plot_path_.empty()) {
@@ -161,7 +206,7 @@ void RunStream::FlushBucket() {
     out[c]->push_back(*hi);
   }
   two.t_s = {bucket_.t_s.front(), bucket_.t_s.back()};
-  for (std::size_t r = 0; r < 2; ++r) WriteCsvRow(plot_, two, r, false, {});
+  for (std::size_t r = 0; r < 2; ++r) plot_rows_.Row(two, r, false, {});
   bucket_.Clear();
 }
 

@@ -9,12 +9,16 @@
 //   error against the path); then in every run p_ls_bar, pump_flow_lpm (the supply side).
 // Decimation (runs of more than kMaxPlotRows rows): per bucket of b rows, the per-column minimum
 // at the bucket's first time and the maximum at its last (an envelope: peaks stay visible).
+// Number text: every value fixed-point with its column's decimals (time_s 3, angles 4, setpoint
+// 1, pressures 3, load 1, ...), written with std::to_chars into one reused buffer (no allocation
+// per row or value); the bytes are those of fmt's "{:.Nf}" (correctly rounded, "nan", "-0.000").
 // Errors: std::runtime_error naming the file when one cannot be written; a plot that gnuplot
 // cannot draw is reported in DrawnPlots::error, not thrown.
 #pragma once
 
 #include <cstddef>
 #include <fstream>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -38,6 +42,25 @@ std::string RepetitionCsvPath(const std::string& base, int index);
 std::vector<std::string> CsvColumnNames(bool field, bool tracking);
 /// Writes a whole run's rows; `tracking_m` (one a row, or empty) is the tracking_error_m column.
 void WriteRunCsv(const std::string& path, const sim::SimSeries& series, const std::vector<double>& tracking_m);
+
+/// The CSV rows' text (columns above), appended to one buffer that goes to `out` when it is
+/// nearly full and on Flush(); the buffer is allocated once, when the writer is made.
+class CsvRowWriter {
+ public:
+  explicit CsvRowWriter(std::ostream& out);
+  /// Row i of `series`; with `field` the field columns, and with tracking_m holding one value a
+  /// row (tracking_m.size() == series.t_s.size()) the tracking_error_m column.
+  void Row(const sim::SimSeries& series, std::size_t i, bool field, const std::vector<double>& tracking_m);
+  /// Hands the buffered text to the stream (it does not flush the stream itself).
+  void Flush();
+
+ private:
+  void Fixed(double value, int decimals);
+
+  std::ostream& out_;
+  std::vector<char> buffer_;
+  std::size_t used_ = 0;
+};
 
 /// Rows above which the plot draws a decimated copy of the CSV (<name>-plot.csv).
 inline constexpr std::size_t kMaxPlotRows = 20000;
@@ -70,6 +93,8 @@ class RunStream final : public sim::SeriesSink {
   bool keep_signals_;
   std::ofstream csv_;
   std::ofstream plot_;
+  CsvRowWriter csv_rows_;
+  CsvRowWriter plot_rows_;
   sim::SimSeries bucket_;
   sim::SimSeries kept_;
   std::vector<double> window_loads_n_;
