@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <stdexcept>
 
@@ -66,9 +67,37 @@ std::array<std::vector<double>*, 16> Columns(sim::SimSeries& s) {
 
 CsvRowWriter::CsvRowWriter(std::ostream& out) : out_(out), buffer_(kCsvBufferChars + kMaxRowChars) {}
 
+// Fast path: |v| 10^d below 2^40 is computed with an error under 2^-13 (relative 2^-53), so
+// rounding it to the nearest integer gives the correctly rounded result whenever its fraction is
+// more than 2^-12 away from one half; the digits then are that integer's, the point put in.
+// Anything else (near a tie, large, not finite) goes to std::to_chars, which rounds exactly.
 void CsvRowWriter::Fixed(double value, int decimals) {
-  const auto r = std::to_chars(buffer_.data() + used_, buffer_.data() + buffer_.size(), value,
-                               std::chars_format::fixed, decimals);
+  static constexpr std::array<double, 5> kScale = {1.0, 10.0, 100.0, 1000.0, 10000.0};
+  char* out = buffer_.data() + used_;
+  if (decimals >= 0 && decimals < static_cast<int>(kScale.size())) {
+    const double scaled = std::abs(value) * kScale[static_cast<std::size_t>(decimals)];
+    if (scaled < 0x1p40) {  // false for NaN
+      const double whole = std::floor(scaled);
+      const double fraction = scaled - whole;  // exact
+      if (std::abs(fraction - 0.5) > 0x1p-12) {
+        auto n = static_cast<std::uint64_t>(whole) + (fraction > 0.5 ? 1U : 0U);
+        std::array<char, 24> digits{};
+        int count = 0;
+        do {
+          digits[static_cast<std::size_t>(count++)] = static_cast<char>('0' + n % 10);
+          n /= 10;
+        } while (n != 0 || count <= decimals);
+        if (std::signbit(value)) *out++ = '-';
+        for (int k = count - 1; k >= 0; --k) {
+          *out++ = digits[static_cast<std::size_t>(k)];
+          if (k == decimals && k > 0) *out++ = '.';
+        }
+        used_ = static_cast<std::size_t>(out - buffer_.data());
+        return;
+      }
+    }
+  }
+  const auto r = std::to_chars(out, buffer_.data() + buffer_.size(), value, std::chars_format::fixed, decimals);
   // Row() leaves kMaxRowChars free before each row, more than any row can take.
   if (r.ec != std::errc{}) throw std::logic_error("CsvRowWriter: a value did not fit the row's space");
   used_ = static_cast<std::size_t>(r.ptr - buffer_.data());

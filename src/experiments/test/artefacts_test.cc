@@ -26,7 +26,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 const std::vector<double> kAwkward = {0.0,     -0.0,    0.125,    -0.125,   0.0625,  2.5,     12.25,
                                       0.00005, -0.00005, -0.0004, 0.00015, 1356.45, 1356.55, 0.05,
                                       kNan,    -kNan,   kInf,     -kInf,    1e300,   -1.7976931348623157e308,
-                                      5e-324,  -5e-324, 999.99995, 9.95};
+                                      5e-324,  -5e-324, 999.99995, 9.95,    0.25,    0.75,    -0.25,
+                                      0.03125, -0.03125, 1.00005, 0x1p40 / 1e4, 0x1p40 / 1e3, -0x1p40 / 10.0,
+                                      0x1p40,  0x1p53,  0x1p53 + 2.0, 1e15 + 0.5};
 
 // A series of `rows` rows (field columns too): the awkward values first, then seeded random
 // values over 14 decades of both signs.
@@ -35,10 +37,17 @@ sim::SimSeries Series(std::size_t rows) {
   std::mt19937_64 rng(20261220);
   std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
   std::uniform_int_distribution<int> decade(-6, 7);
+  std::uniform_int_distribution<int> ties(-2000000, 2000000);
+  std::uniform_int_distribution<int> decimals(0, 4);
+  std::uniform_int_distribution<int> ulps(-3, 3);
   std::size_t k = 0;
-  auto next = [&] {
-    const double v = k < kAwkward.size() ? kAwkward[k] : mantissa(rng) * std::pow(10.0, decade(rng));
-    ++k;
+  auto next = [&]() -> double {
+    const std::size_t j = k++;
+    if (j < kAwkward.size()) return kAwkward[j];
+    if (j % 3 != 0) return mantissa(rng) * std::pow(10.0, decade(rng));
+    // Within a few ulps of a decimal tie (n + 1/2) 10^-d: the fast path must hand these over.
+    double v = (ties(rng) + 0.5) / std::pow(10.0, decimals(rng));
+    for (int u = ulps(rng); u != 0; u += u > 0 ? -1 : 1) v = std::nextafter(v, u > 0 ? kInf : -kInf);
     return v;
   };
   for (std::size_t i = 0; i < rows; ++i) {
