@@ -1,5 +1,6 @@
 #include "experiments/beyond.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -75,49 +76,108 @@ std::uint64_t CountImpulses(Scenario sc) {
   return rig.ecu() ? rig.ecu()->status().controller.impulses : 0;
 }
 
+namespace {
+// The impulse count's scenarios: the Test 2 line with the thesis controller (its rule, then the
+// hysteresis) and with the Smith predictor.
+const std::string kImpulseThesisFile = "thesis/path-test2-ehpv.toml";
+const std::string kImpulseSmithFile = "beyond/path-test2-smith.toml";
+
+std::size_t FileIndex(const BeyondPlan& plan, const std::string& file) {
+  return static_cast<std::size_t>(std::find(plan.files.begin(), plan.files.end(), file) - plan.files.begin());
+}
+}  // namespace
+
+BeyondPlan PlanBeyond(const std::string& root, const std::vector<std::string>& sets) {
+  namespace fs = std::filesystem;
+  BeyondPlan plan;
+  plan.rows = BeyondRows();
+  auto add = [&](const std::string& file) {
+    if (FileIndex(plan, file) < plan.files.size()) return;
+    Scenario s = LoadScenario((fs::path(root) / file).string());
+    ApplySettings(s, sets);
+    plan.files.push_back(file);
+    plan.scenarios.push_back(std::move(s));
+  };
+  for (const auto& r : plan.rows) {
+    add(r.thesis_file);
+    add(r.beyond_file);
+  }
+  add(kImpulseThesisFile);
+  add(kImpulseSmithFile);
+  return plan;
+}
+
+std::vector<Task> ImpulseTasks(const BeyondPlan& plan, BeyondImpulses& impulses) {
+  const Scenario& thesis = plan.scenarios[FileIndex(plan, kImpulseThesisFile)];
+  const Scenario& smith = plan.scenarios[FileIndex(plan, kImpulseSmithFile)];
+  std::vector<Task> tasks;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const Scenario& sc = k == 2 ? smith : thesis;
+    tasks.push_back({sc.sim.duration_s, [&impulses, &sc, k] {
+                       try {
+                         Scenario s = sc;
+                         if (k == 1) ApplySetting(s, "controller.direction=\"hysteresis\"");
+                         impulses.counts[k] = CountImpulses(std::move(s));
+                       } catch (const std::exception& ex) {
+                         impulses.errors[k] = ex.what();
+                       }
+                     }});
+  }
+  return tasks;
+}
+
 BeyondResult CompareBeyond(const std::string& root, const std::vector<std::string>& sets, const std::string& out_dir,
                            std::ostream& out) {
-  namespace fs = std::filesystem;
-  fs::create_directories(out_dir);
-  BeyondResult res;
-  res.rows = BeyondRows();
-  auto load = [&](const std::string& rel) {
-    Scenario s = LoadScenario((fs::path(root) / rel).string());
-    ApplySettings(s, sets);
-    return s;
-  };
-  // All scenarios valid before any runs.
-  std::vector<std::pair<Scenario, Scenario>> pairs;
-  for (const auto& r : res.rows) pairs.emplace_back(load(r.thesis_file), load(r.beyond_file));
-  for (std::size_t i = 0; i < res.rows.size(); ++i) {
-    auto& r = res.rows[i];
-    try {
-      RunOptions ro;
-      ro.out_dir = out_dir;
-      ro.plots = false;
-      const auto a = RunScenario(pairs[i].first, ro);
-      const auto b = RunScenario(pairs[i].second, ro);
-      r.thesis = MetricOrNan(a.doc["metrics"][r.metric], r.scale);
-      r.thesis_sd = MetricOrNan(a.doc["metrics_spread"][r.metric], r.scale);
-      r.beyond = MetricOrNan(b.doc["metrics"][r.metric], r.scale);
-      r.beyond_sd = MetricOrNan(b.doc["metrics_spread"][r.metric], r.scale);
-      r.target = r.absolute_target > 0.0 ? r.absolute_target : 0.5 * r.thesis;
-      r.met = std::isfinite(r.beyond) && r.beyond <= r.target;
-    } catch (const std::exception& ex) {
-      r.error = ex.what();
-      r.met = false;
-    }
+  std::filesystem::create_directories(out_dir);
+  const BeyondPlan plan = PlanBeyond(root, sets);  // all scenarios valid before any runs
+  std::vector<BeyondRun> runs(plan.files.size());
+  BeyondImpulses impulses;
+  std::vector<Task> tasks = ImpulseTasks(plan, impulses);
+  for (std::size_t k = 0; k < plan.files.size(); ++k) {
+    tasks.push_back({RunCost(plan.scenarios[k]), [&, k] {
+                       try {
+                         RunOptions ro;
+                         ro.out_dir = out_dir;
+                         ro.plots = false;
+                         const RunOutput o = RunScenario(plan.scenarios[k], ro);
+                         runs[k] = {o.doc["metrics"], o.doc["metrics_spread"], ""};
+                       } catch (const std::exception& ex) {
+                         runs[k].error = ex.what();
+                       }
+                     }});
   }
-  // Impulses on the noisy Test 2 target: thesis rule, hysteresis on the thesis controller, smith.
-  try {
-    Scenario thesis = load("thesis/path-test2-ehpv.toml");
-    Scenario hyst = thesis;
-    ApplySetting(hyst, "controller.direction=\"hysteresis\"");
-    res.impulses_thesis = CountImpulses(thesis);
-    res.impulses_hysteresis = CountImpulses(hyst);
-    res.impulses_smith = CountImpulses(load("beyond/path-test2-smith.toml"));
-  } catch (const std::exception& ex) {
-    out << "impulse count failed: " << ex.what() << "\n";
+  RunTasks(std::move(tasks));
+  return ReportBeyond(plan, runs, impulses, out_dir, out);
+}
+
+BeyondResult ReportBeyond(const BeyondPlan& plan, const std::vector<BeyondRun>& runs, const BeyondImpulses& impulses,
+                          const std::string& out_dir, std::ostream& out) {
+  namespace fs = std::filesystem;
+  BeyondResult res;
+  res.rows = plan.rows;
+  for (auto& r : res.rows) {
+    const BeyondRun& a = runs.at(FileIndex(plan, r.thesis_file));
+    const BeyondRun& b = runs.at(FileIndex(plan, r.beyond_file));
+    if (!a.error.empty() || !b.error.empty()) {  // the thesis run's error first, as they ran
+      r.error = !a.error.empty() ? a.error : b.error;
+      r.met = false;
+      continue;
+    }
+    r.thesis = MetricOrNan(a.metrics[r.metric], r.scale);
+    r.thesis_sd = MetricOrNan(a.metrics_spread[r.metric], r.scale);
+    r.beyond = MetricOrNan(b.metrics[r.metric], r.scale);
+    r.beyond_sd = MetricOrNan(b.metrics_spread[r.metric], r.scale);
+    r.target = r.absolute_target > 0.0 ? r.absolute_target : 0.5 * r.thesis;
+    r.met = std::isfinite(r.beyond) && r.beyond <= r.target;
+  }
+  // The counts as they were taken one after the other: the first failure ends them.
+  std::uint64_t* counts[3] = {&res.impulses_thesis, &res.impulses_hysteresis, &res.impulses_smith};
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (!impulses.errors[k].empty()) {
+      out << "impulse count failed: " << impulses.errors[k] << "\n";
+      break;
+    }
+    *counts[k] = impulses.counts[k];
   }
 
   out << "Beyond the thesis (same twin, scenarios, seeds; mean +- standard deviation of the repetitions):\n";

@@ -8,15 +8,22 @@
 // The impulse count of the Test 2 line (first repetition, the steering ECU's controller
 // counter) compares the thesis's direction rule with the hysteresis (controller.direction).
 // `ehsteer compare --beyond` prints the table and draws out_dir/beyond-*.svg; `ehsteer
-// reproduce` adds it as its "beyond the thesis" section.
+// reproduce` adds it as its "beyond the thesis" section, reusing its own runs of the thesis
+// files (same files, same seeds: the same results) and running only the others.
+// In three parts: PlanBeyond loads every file once (all valid before any runs), the runs and
+// the impulse counts go to RunTasks (experiments/runner.h), ReportBeyond scores and prints.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <ostream>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "experiments/report.h"
+#include "experiments/runner.h"
 #include "experiments/scenario.h"
 
 namespace ehsteer::experiments {
@@ -48,8 +55,37 @@ std::vector<BeyondRow> BeyondRows();
 /// Static-friction impulses the steering ECU's controller fired in the first repetition.
 std::uint64_t CountImpulses(Scenario scenario);
 
-/// Runs every row (scenario files under `scenarios_root`, `sets` applied to each), prints the
-/// table and draws the bar charts into out_dir. A row whose run fails is reported NOT MET.
+/// The rows' scenarios: each file the rows name (and the impulse count's two), once, in row
+/// order, loaded from `scenarios_root` with `sets` applied.
+struct BeyondPlan {
+  std::vector<BeyondRow> rows;
+  std::vector<std::string> files;   ///< relative to the scenarios root
+  std::vector<Scenario> scenarios;  ///< of `files`, index by index
+};
+/// Throws ConfigError for a bad scenario (nothing has run then).
+BeyondPlan PlanBeyond(const std::string& scenarios_root, const std::vector<std::string>& sets);
+
+/// A finished run of one of the plan's files: its metrics (mean and spread over the
+/// repetitions), or the error that stopped it.
+struct BeyondRun {
+  nlohmann::json metrics;
+  nlohmann::json metrics_spread;
+  std::string error;
+};
+/// The impulse counts on the Test 2 line (thesis rule, hysteresis, smith) and what stopped any.
+struct BeyondImpulses {
+  std::array<std::uint64_t, 3> counts{};
+  std::array<std::string, 3> errors{};
+};
+/// The three impulse counts as tasks writing into `impulses` (which must outlive them).
+std::vector<Task> ImpulseTasks(const BeyondPlan& plan, BeyondImpulses& impulses);
+
+/// Scores every row from `runs` (runs[k]: the run of plan.files[k]), prints the table and draws
+/// the bar charts into out_dir. A row whose run failed is reported NOT MET.
+BeyondResult ReportBeyond(const BeyondPlan& plan, const std::vector<BeyondRun>& runs,
+                          const BeyondImpulses& impulses, const std::string& out_dir, std::ostream& out);
+
+/// All three parts: every file run (RunScenario, no plots, outputs into out_dir) on every core.
 BeyondResult CompareBeyond(const std::string& scenarios_root, const std::vector<std::string>& sets,
                            const std::string& out_dir, std::ostream& out);
 

@@ -1,7 +1,12 @@
 #include "experiments/reproduce.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
+#include <array>
 #include <atomic>
+#include <cmath>
+#include <exception>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -101,6 +106,15 @@ ReportEntry CompareSystems(const std::vector<FieldPair>& pairs, const std::strin
   return e;
 }
 
+// User and system CPU seconds of this process and its waited-for children (gnuplot).
+std::pair<double, double> CpuSeconds() {
+  rusage self{}, children{};
+  ::getrusage(RUSAGE_SELF, &self);
+  ::getrusage(RUSAGE_CHILDREN, &children);
+  auto s = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return {s(self.ru_utime) + s(children.ru_utime), s(self.ru_stime) + s(children.ru_stime)};
+}
+
 std::string Cell(const nlohmann::json& v) {
   if (v.is_null()) return "-";
   if (v.is_number()) return fmt::format("{:.3g}", v.get<double>());
@@ -150,12 +164,12 @@ ReportEntry LoadSensitivity(const std::vector<Scenario>& scenarios, const std::v
   return e;
 }
 
-// Valve identification at the thesis's three pump flows, as a CSV, a plot and report notes.
-std::string IdentifyValveForReport(const std::string& out_dir, const sim::SimConfig& base,
-                                   std::string& plot_path) {
-  const std::vector<double> flows = {9.5, 14.5, 19.3};
-  std::vector<ValveIdentification> ids;
-  for (double f : flows) ids.push_back(IdentifyValve(base, f));
+// Valve identification at the thesis's three pump flows, one task each; then a CSV, a plot and
+// report notes.
+const std::vector<double> kValveFlowsLpm = {9.5, 14.5, 19.3};
+
+std::string ValveReport(const std::string& out_dir, const std::vector<ValveIdentification>& ids,
+                        std::string& plot_path) {
   const std::string csv = (std::filesystem::path(out_dir) / "valve-identification.csv").string();
   std::ofstream out(csv);
   out << "setpoint,rate_9.5_lpm,rate_14.5_lpm,rate_19.3_lpm,thesis_fit_rate\n";
@@ -194,23 +208,44 @@ std::string IdentifyValveForReport(const std::string& out_dir, const sim::SimCon
   return notes + "thesis (HIL, 19.3 L/min): setpoint = 32.569 exp(0.0408 rate), R2 = 0.9903";
 }
 
-// Both dead-time identifications (docs/controllers.md) on every EHPV scenario that
-// identifies its tau_DT, one line each, and which one the run used.
-std::string DeadTimesForReport(const std::vector<Scenario>& scenarios) {
+// Both dead-time identifications (docs/controllers.md) on every EHPV scenario that identifies
+// its tau_DT, and which one its run used. The used one is the run's own (the same
+// identification on the same configuration: config.tau_dt_s of its document); the other one is
+// a task. `value` / `error` per method: first-motion, sine-lag.
+struct DeadTimes {
+  std::size_t scenario = 0;
+  std::array<double, 2> value{};
+  std::array<std::string, 2> error{};
+  std::array<bool, 2> known{};
+};
+
+bool IdentifiesDeadTime(const Scenario& sc) {
+  return sc.sim.system == sim::SteeringSystem::kEhpv && sc.sim.ecu.controller.dead_time && !sc.tau_dt_given;
+}
+
+constexpr std::array<DeadTimeMethod, 2> kDeadTimeMethods = {DeadTimeMethod::kFirstMotion, DeadTimeMethod::kSineLag};
+
+void IdentifyDeadTimeInto(const Scenario& sc, std::size_t m, DeadTimes& d) {
+  try {
+    d.value[m] = IdentifyDeadTime(sc.sim, kDeadTimeMethods[m]);
+  } catch (const std::exception& ex) {
+    d.error[m] = ex.what();
+  }
+  d.known[m] = true;
+}
+
+std::string DeadTimesForReport(const std::vector<Scenario>& scenarios, const std::vector<DeadTimes>& all) {
   std::string notes;
-  for (const auto& sc : scenarios) {
-    if (sc.sim.system != sim::SteeringSystem::kEhpv || !sc.sim.ecu.controller.dead_time ||
-        sc.tau_dt_given) {
+  for (const auto& d : all) {
+    const auto& sc = scenarios[d.scenario];
+    // As they were identified one after the other: first-motion's failure is the one reported.
+    const std::size_t failed = !d.error[0].empty() ? 0 : 1;
+    if (!d.error[failed].empty()) {
+      notes += fmt::format("{:<28} not identified: {}\n", sc.sim.name, d.error[failed]);
       continue;
     }
-    try {
-      const double fm = IdentifyDeadTime(sc.sim, DeadTimeMethod::kFirstMotion);
-      const double sl = IdentifyDeadTime(sc.sim, DeadTimeMethod::kSineLag);
-      notes += fmt::format("{:<28} first-motion {:.3f} s   sine-lag {:.3f} s   used: {}\n", sc.sim.name, fm, sl,
-                           ToString(sc.tau_dt_method));
-    } catch (const std::exception& ex) {
-      notes += fmt::format("{:<28} not identified: {}\n", sc.sim.name, ex.what());
-    }
+    notes += fmt::format("{:<28} first-motion {:.3f} s   sine-lag {:.3f} s   used: {}\n", sc.sim.name, d.value[0],
+                         d.value[1], ToString(sc.tau_dt_method));
   }
   return notes;
 }
@@ -222,62 +257,73 @@ struct ScenarioRun {
   std::string error;
 };
 
-// Runs every scenario, as many at once as the machine has cores (no more threads than scenarios),
-// the longest first so that the last one to start is a short one. Results
-// are stored by index: the caller sees them in file order whatever order they finished in.
-// Progress lines (stderr) are printed as runs finish.
-std::vector<ScenarioRun> RunAll(const std::vector<Scenario>& scenarios, const ReproduceOptions& opt) {
-  const std::size_t n = scenarios.size();
-  std::vector<ScenarioRun> runs(n);
-  std::vector<std::size_t> order(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = i;
-  auto cost = [&](std::size_t i) { return scenarios[i].sim.duration_s * std::max(1, scenarios[i].repetitions); };
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return cost(a) > cost(b); });
-  std::atomic<std::size_t> next{0};
-  std::atomic<std::size_t> done{0};
-  std::mutex progress_mutex;
-  auto worker = [&] {
-    for (std::size_t k = next++; k < n; k = next++) {
-      const std::size_t i = order[k];
-      const auto& sc = scenarios[i];
-      ScenarioRun& run = runs[i];
-      try {
-        RunOptions ro;
-        ro.out_dir = opt.out_dir;
-        run.output = RunScenario(sc, ro);
-        run.output.result.series = {};
-      } catch (const std::exception& ex) {
-        run.error = ex.what();
-      }
-      if (opt.progress) {
-        const std::lock_guard<std::mutex> lock(progress_mutex);
-        std::cerr << fmt::format("[{}/{}] {} {}\n", ++done, n, sc.sim.name,
-                                 run.error.empty() ? fmt::format("{:.2f} s", run.output.result.wall_time_s)
-                                                   : std::string("failed"));
-      }
-    }
-  };
-  const std::size_t threads = std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, n);
-  std::vector<std::thread> pool;
-  for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  return runs;
+// The task that runs one scenario into `run`, with a progress line (stderr) when it ends.
+Task RunTask(const Scenario& sc, const RunOptions& ro, ScenarioRun& run, bool progress, std::atomic<std::size_t>& done,
+             std::size_t total, std::mutex& progress_mutex) {
+  return {RunCost(sc), [&sc, ro, &run, progress, &done, total, &progress_mutex] {
+            try {
+              run.output = RunScenario(sc, ro);
+              run.output.result.series = {};
+            } catch (const std::exception& ex) {
+              run.error = ex.what();
+            }
+            if (progress) {
+              const std::lock_guard<std::mutex> lock(progress_mutex);
+              std::cerr << fmt::format("[{}/{}] {} {}\n", ++done, total, sc.sim.name,
+                                       run.error.empty() ? fmt::format("{:.2f} s", run.output.result.wall_time_s)
+                                                         : std::string("failed"));
+            }
+          }};
 }
 
-// The "beyond the thesis" section (issue 12): thesis controllers against the new ones, from
-// <scenario_dir>/../beyond; no section when that folder does not exist.
-void AddBeyondSection(const ReproduceOptions& opt, std::vector<ReportEntry>& entries, std::ostream& table) {
+// The "beyond the thesis" section (issue 12): its plan (experiments/beyond.h), and which of its
+// files are the main loop's own scenarios (the same file, no settings: the same runs).
+struct Beyond {
+  bool enabled = false;
+  std::string load_error;  ///< the plan could not be loaded: the section says so and runs nothing
+  BeyondPlan plan;
+  std::vector<std::size_t> main_index;  ///< per plan file: the main loop's scenario, or npos
+  std::vector<ScenarioRun> runs;        ///< per plan file not in the main loop
+  BeyondImpulses impulses;
+};
+
+Beyond PlanBeyondSection(const ReproduceOptions& opt, const std::vector<Scenario>& scenarios) {
   namespace fs = std::filesystem;
+  Beyond b;
   const fs::path root = fs::absolute(fs::path(opt.scenario_dir)).lexically_normal().parent_path();
-  if (!opt.beyond || !fs::is_directory(root / "beyond")) return;
-  if (opt.progress) std::cerr << "beyond the thesis: thesis controllers versus the new ones ...\n";
+  if (!opt.beyond || !fs::is_directory(root / "beyond")) return b;
+  b.enabled = true;
   try {
-    const auto res = CompareBeyond(root.string(), {}, opt.out_dir, table);
-    entries.push_back(BeyondReportEntry(res));
+    b.plan = PlanBeyond(root.string(), {});
   } catch (const std::exception& ex) {
-    table << "beyond the thesis: not run: " << ex.what() << "\n";
+    b.load_error = ex.what();
+    return b;
   }
+  std::error_code ec;
+  for (const auto& file : b.plan.files) {
+    const fs::path p = fs::weakly_canonical(root / file, ec);
+    std::size_t found = std::string::npos;
+    for (std::size_t i = 0; i < scenarios.size() && found == std::string::npos; ++i) {
+      if (fs::weakly_canonical(scenarios[i].path, ec) == p) found = i;
+    }
+    b.main_index.push_back(found);
+  }
+  b.runs.resize(b.plan.files.size());
+  return b;
+}
+
+ReportEntry BeyondSection(const Beyond& b, const std::vector<ScenarioRun>& main_runs, const std::string& out_dir,
+                          std::ostream& table) {
+  std::vector<BeyondRun> runs;
+  for (std::size_t k = 0; k < b.plan.files.size(); ++k) {
+    const ScenarioRun& r = b.main_index[k] != std::string::npos ? main_runs[b.main_index[k]] : b.runs[k];
+    if (!r.error.empty()) {
+      runs.push_back({nullptr, nullptr, r.error});
+    } else {
+      runs.push_back({r.output.doc["metrics"], r.output.doc["metrics_spread"], ""});
+    }
+  }
+  return BeyondReportEntry(ReportBeyond(b.plan, runs, b.impulses, out_dir, table));
 }
 
 }  // namespace
@@ -307,9 +353,78 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
   table << fmt::format("{:<28}", "scenario");
   for (const auto& c : kShort) table << fmt::format(" {:>9}", c);
   table << "\n";
-  // The scenarios run in parallel, one per core (each run is independent: its own twin, buses
-  // and output files); the table, the report and the pairs below are then built in file order.
-  const std::vector<ScenarioRun> runs = RunAll(scenarios, opt);
+  // Everything that runs a twin is independent (each its own twin, buses and output files): the
+  // scenarios, the beyond section's own scenarios and impulse counts, the valve and dead-time
+  // identifications all go to one pool on every core; the table, the report and the pairs below
+  // are then built in file order from the stored results.
+  Beyond beyond = PlanBeyondSection(opt, scenarios);
+  std::vector<ScenarioRun> runs(scenarios.size());
+  std::vector<ValveIdentification> valve_ids(kValveFlowsLpm.size());
+  std::vector<std::exception_ptr> valve_errors(kValveFlowsLpm.size());
+  std::vector<DeadTimes> dead_times;
+  for (std::size_t i = 0; i < scenarios.size(); ++i) {
+    if (IdentifiesDeadTime(scenarios[i])) dead_times.push_back({i, {}, {}, {}});
+  }
+  std::vector<Task> tasks;
+  std::mutex progress_mutex;
+  std::atomic<std::size_t> done{0};
+  RunOptions ro;
+  ro.out_dir = opt.out_dir;
+  for (std::size_t i = 0; i < scenarios.size(); ++i) {
+    tasks.push_back(RunTask(scenarios[i], ro, runs[i], opt.progress, done, scenarios.size(), progress_mutex));
+  }
+  for (std::size_t f = 0; f < kValveFlowsLpm.size(); ++f) {
+    tasks.push_back({0.0, [&, f] {
+                       try {
+                         valve_ids[f] = IdentifyValve(scenarios.front().sim, kValveFlowsLpm[f]);
+                       } catch (...) {
+                         valve_errors[f] = std::current_exception();  // rethrown where the valve's notes go
+                       }
+                     }});
+  }
+  for (auto& d : dead_times) {  // the method the run does not use
+    const Scenario& sc = scenarios[d.scenario];
+    const std::size_t other = sc.tau_dt_method == DeadTimeMethod::kFirstMotion ? 1 : 0;
+    tasks.push_back({0.0, [&sc, &d, other] { IdentifyDeadTimeInto(sc, other, d); }});
+  }
+  if (beyond.enabled && beyond.load_error.empty()) {
+    RunOptions quiet = ro;
+    quiet.plots = false;
+    for (std::size_t k = 0; k < beyond.plan.files.size(); ++k) {
+      if (beyond.main_index[k] != std::string::npos) continue;
+      ScenarioRun& run = beyond.runs[k];
+      const Scenario& sc = beyond.plan.scenarios[k];
+      tasks.push_back({RunCost(sc), [&sc, quiet, &run] {
+                         try {
+                           run.output = RunScenario(sc, quiet);
+                           run.output.result.series = {};
+                         } catch (const std::exception& ex) {
+                           run.error = ex.what();
+                         }
+                       }});
+    }
+    for (auto& t : ImpulseTasks(beyond.plan, beyond.impulses)) tasks.push_back(std::move(t));
+  }
+  const std::size_t task_count = tasks.size();
+  if (opt.progress) {
+    std::cerr << fmt::format("{} scenarios, {} beyond runs and impulse counts, {} identifications: {} tasks on {} threads\n",
+                             scenarios.size(), task_count - scenarios.size() - kValveFlowsLpm.size() - dead_times.size(),
+                             kValveFlowsLpm.size() + dead_times.size(), task_count,
+                             std::min<std::size_t>(task_count, std::max(1U, std::thread::hardware_concurrency())));
+  }
+  RunTasks(std::move(tasks));
+  const auto pool_end = std::chrono::steady_clock::now();
+  // The used identification of a run that failed is not in its document: identified here.
+  for (auto& d : dead_times) {
+    const auto& out = runs[d.scenario];
+    const std::size_t used = scenarios[d.scenario].tau_dt_method == DeadTimeMethod::kFirstMotion ? 0 : 1;
+    if (out.error.empty()) {
+      d.value[used] = out.output.doc["config"]["tau_dt_s"].get<double>();
+      d.known[used] = true;
+    } else {
+      IdentifyDeadTimeInto(scenarios[d.scenario], used, d);
+    }
+  }
   for (std::size_t i = 0; i < scenarios.size(); ++i) {
     const auto& sc = scenarios[i];
     const ScenarioRun& run = runs[i];
@@ -358,23 +473,29 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
     if (!load.notes.empty()) entries.push_back(load);
   }
   std::string valve_plot;
-  if (opt.progress) std::cerr << "valve identification at 9.5, 14.5, 19.3 L/min ...\n";
   ReportEntry valve;
   valve.name = "valve identification (thesis 2.4.2)";
-  valve.notes = IdentifyValveForReport(opt.out_dir, scenarios.front().sim, valve_plot);
+  for (const auto& e : valve_errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  valve.notes = ValveReport(opt.out_dir, valve_ids, valve_plot);
   if (!valve_plot.empty()) valve.plots.push_back(fs::path(valve_plot).filename().string());
   entries.push_back(valve);
   table << valve.notes << "\n";
-  if (opt.progress) std::cerr << "dead-time identification, both methods ...\n";
   ReportEntry dead;
   dead.name = "dead-time identification (docs/system.md 6, eq. 9-11; docs/controllers.md)";
-  dead.notes = DeadTimesForReport(scenarios);
+  dead.notes = DeadTimesForReport(scenarios, dead_times);
   if (!dead.notes.empty()) {
     entries.push_back(dead);
     table << "tau_DT by both identifications:\n" << dead.notes;
   }
-
-  AddBeyondSection(opt, entries, table);
+  if (beyond.enabled) {
+    if (beyond.load_error.empty()) {
+      entries.push_back(BeyondSection(beyond, runs, opt.out_dir, table));
+    } else {
+      table << "beyond the thesis: not run: " << beyond.load_error << "\n";
+    }
+  }
 
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::string report = (fs::path(opt.out_dir) / "index.html").string();
@@ -384,6 +505,12 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
                               "docs/system.md; the thesis's result tables were not used.</p>\n{}",
                               scenarios.size(), HtmlEscape(opt.scenario_dir), wall, LedgerHtml(ledger)));
   table << fmt::format("{} scenarios in {:.2f} s; report: {}\n", scenarios.size(), wall, report);
+  if (opt.progress) {
+    const double pool_s = std::chrono::duration<double>(pool_end - start).count();
+    std::cerr << fmt::format("wall: {:.2f} s in the pool, {:.2f} s after it (tables, summary plots, report); "
+                             "CPU so far: {:.2f} s user + {:.2f} s system (this process and its gnuplots)\n",
+                             pool_s, wall - pool_s, CpuSeconds().first, CpuSeconds().second);
+  }
   return failed;
 }
 

@@ -1,6 +1,9 @@
 #include "experiments/runner.h"
 
+#include <algorithm>
+#include <atomic>
 #include <filesystem>
+#include <thread>
 #include <utility>
 
 #include "experiments/identify.h"
@@ -8,6 +11,23 @@
 #include "guidance/tracking_error.h"
 
 namespace ehsteer::experiments {
+
+void RunTasks(std::vector<Task> tasks, std::size_t threads) {
+  if (tasks.empty()) return;
+  std::stable_sort(tasks.begin(), tasks.end(), [](const Task& a, const Task& b) { return a.cost > b.cost; });
+  if (threads == 0) threads = std::max(1U, std::thread::hardware_concurrency());
+  threads = std::min(threads, tasks.size());
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t k = next++; k < tasks.size(); k = next++) tasks[k].run();
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+}
+
+double RunCost(const Scenario& s) { return s.sim.duration_s * std::max(1, s.repetitions); }
 
 double ResolveDeadTime(Scenario& s) {
   if (!s.tau_dt_given && s.sim.system == sim::SteeringSystem::kEhpv &&

@@ -7,8 +7,12 @@
 // A scenario with repetitions = n runs n times with moved seeds: "metrics" is the mean over the
 // runs, "metrics_spread" their sample standard deviation, "repetitions" each run's metrics.
 // The observers of a run (frame sinks, progress) come in RunOptions, never in the scenario.
+// RunTasks runs independent pieces of work (scenario runs, identifications) on every core, the
+// costliest first, so that the last to start are short (`ehsteer reproduce`, `compare --beyond`).
 #pragma once
 
+#include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -46,6 +50,19 @@ struct RunOutput {
 /// "description", "metrics", "config", "run", "notes" and "outputs". Throws ConfigError on bad input,
 /// std::runtime_error when an output cannot be written.
 RunOutput RunScenario(Scenario scenario, const RunOptions& options);
+/// One piece of work for RunTasks: `cost` orders them (any unit, larger first); `run` must not
+/// throw (it stores its result or its error where its caller reads them).
+struct Task {
+  double cost = 0.0;
+  std::function<void()> run;
+};
+/// Runs every task once, on min(threads, tasks) threads (the calling one among them; threads 0:
+/// one a core), the costliest first, and returns when all have ended. Tasks must be independent.
+void RunTasks(std::vector<Task> tasks, std::size_t threads = 0);
+/// The simulated seconds a scenario's runs take at most (duration times repetitions), RunTasks'
+/// cost of a RunScenario.
+double RunCost(const Scenario& scenario);
+
 /// The scenario's tau_DT: as given, or identified on the same twin (docs/system.md 6).
 double ResolveDeadTime(Scenario& scenario);
 /// A HIL load given as a peak: the orifice area that gives the wanted peak load at the target's
