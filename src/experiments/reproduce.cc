@@ -13,6 +13,8 @@
 #include <iostream>
 #include <limits>
 #include <mutex>
+#include <optional>
+#include <sstream>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -464,24 +466,59 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
     }
   }
   std::erase_if(pairs, [](const FieldPair& p) { return p.eps.is_null() || p.ehpv.is_null(); });
-  // The thesis's headline comparison goes first in the report.
-  if (!pairs.empty()) entries.insert(entries.begin(), CompareSystems(pairs, opt.out_dir, table));
-  {
-    std::vector<const RunOutput*> outputs;
-    for (const auto& run : runs) outputs.push_back(run.error.empty() ? &run.output : nullptr);
-    ReportEntry load = LoadSensitivity(scenarios, outputs, opt.out_dir, table);
-    if (!load.notes.empty()) entries.push_back(load);
+  // The summary sections draw their charts at once (each its own files and text); their text
+  // then goes to the table in the order below, and an exception where it would have been thrown.
+  struct Section {
+    std::ostringstream text;
+    std::optional<ReportEntry> entry;
+    std::exception_ptr error;
+  };
+  std::array<Section, 4> sec;  // EPS versus EHPV, load sensitivity, valve, beyond
+  std::vector<const RunOutput*> outputs;
+  for (const auto& run : runs) outputs.push_back(run.error.empty() ? &run.output : nullptr);
+  std::vector<Task> summaries;
+  auto section = [&summaries](Section& s, std::function<std::optional<ReportEntry>(std::ostream&)> make) {
+    summaries.push_back({0.0, [&s, make = std::move(make)] {
+                           try {
+                             s.entry = make(s.text);
+                           } catch (...) {
+                             s.error = std::current_exception();
+                           }
+                         }});
+  };
+  if (!pairs.empty()) section(sec[0], [&](std::ostream& o) { return CompareSystems(pairs, opt.out_dir, o); });
+  section(sec[1], [&](std::ostream& o) -> std::optional<ReportEntry> {
+    ReportEntry load = LoadSensitivity(scenarios, outputs, opt.out_dir, o);
+    if (load.notes.empty()) return std::nullopt;
+    return load;
+  });
+  const bool valve_ok = std::none_of(valve_errors.begin(), valve_errors.end(), [](const auto& e) { return bool(e); });
+  if (valve_ok) {
+    section(sec[2], [&](std::ostream& o) {
+      std::string valve_plot;
+      ReportEntry valve;
+      valve.name = "valve identification (thesis 2.4.2)";
+      valve.notes = ValveReport(opt.out_dir, valve_ids, valve_plot);
+      if (!valve_plot.empty()) valve.plots.push_back(fs::path(valve_plot).filename().string());
+      o << valve.notes << "\n";
+      return valve;
+    });
   }
-  std::string valve_plot;
-  ReportEntry valve;
-  valve.name = "valve identification (thesis 2.4.2)";
-  for (const auto& e : valve_errors) {
-    if (e) std::rethrow_exception(e);
+  if (beyond.enabled && beyond.load_error.empty()) {
+    section(sec[3], [&](std::ostream& o) { return BeyondSection(beyond, runs, opt.out_dir, o); });
   }
-  valve.notes = ValveReport(opt.out_dir, valve_ids, valve_plot);
-  if (!valve_plot.empty()) valve.plots.push_back(fs::path(valve_plot).filename().string());
-  entries.push_back(valve);
-  table << valve.notes << "\n";
+  RunTasks(std::move(summaries));
+  for (std::size_t k = 0; k < 3; ++k) {
+    if (sec[k].error) std::rethrow_exception(sec[k].error);
+    table << sec[k].text.str();
+    if (k == 0 && sec[0].entry) entries.insert(entries.begin(), *sec[0].entry);  // the headline goes first
+    if (k > 0 && sec[k].entry) entries.push_back(*sec[k].entry);
+    if (k == 1 && !valve_ok) {
+      for (const auto& e : valve_errors) {
+        if (e) std::rethrow_exception(e);
+      }
+    }
+  }
   ReportEntry dead;
   dead.name = "dead-time identification (docs/system.md 6, eq. 9-11; docs/controllers.md)";
   dead.notes = DeadTimesForReport(scenarios, dead_times);
@@ -490,10 +527,17 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
     table << "tau_DT by both identifications:\n" << dead.notes;
   }
   if (beyond.enabled) {
-    if (beyond.load_error.empty()) {
-      entries.push_back(BeyondSection(beyond, runs, opt.out_dir, table));
-    } else {
+    if (!beyond.load_error.empty()) {
       table << "beyond the thesis: not run: " << beyond.load_error << "\n";
+    } else if (sec[3].error) {
+      try {
+        std::rethrow_exception(sec[3].error);
+      } catch (const std::exception& ex) {
+        table << "beyond the thesis: not run: " << ex.what() << "\n";
+      }
+    } else {
+      table << sec[3].text.str();
+      entries.push_back(*sec[3].entry);
     }
   }
 
