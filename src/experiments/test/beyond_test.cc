@@ -3,9 +3,12 @@
 // scenarios, same seeds).
 #include "experiments/beyond.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <set>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -58,6 +61,64 @@ TEST(BeyondTest, ThesisScenariosKeepTheThesisControllers) {
     EXPECT_EQ(thesis.sim.ecu.controller.direction, control::DirectionDetection::kThesis) << row.thesis_file;
     EXPECT_EQ(thesis.sim.eps.controller.kind, control::EpsControllerKind::kPid) << row.thesis_file;
   }
+}
+
+TEST(BeyondTest, PlanLoadsEveryFileOnceWithTheImpulseCountsScenarios) {
+  const BeyondPlan plan = PlanBeyond(kScenarios, {});
+  ASSERT_EQ(plan.files.size(), plan.scenarios.size());
+  const std::set<std::string> distinct(plan.files.begin(), plan.files.end());
+  EXPECT_EQ(distinct.size(), plan.files.size());
+  for (const auto& row : plan.rows) {
+    EXPECT_EQ(distinct.count(row.thesis_file), 1U) << row.thesis_file;
+    EXPECT_EQ(distinct.count(row.beyond_file), 1U) << row.beyond_file;
+  }
+  EXPECT_EQ(distinct.count("thesis/path-test2-ehpv.toml"), 1U);
+  EXPECT_EQ(distinct.count("beyond/path-test2-smith.toml"), 1U);
+}
+
+// ReportBeyond scores what it is given: no run of its own (reproduce hands it its own runs).
+TEST(BeyondTest, ReportScoresTheGivenRunsAndNamesTheFirstFailure) {
+  const BeyondPlan plan = PlanBeyond(kScenarios, {});
+  std::vector<BeyondRun> runs(plan.files.size());
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const bool thesis = plan.files[k].rfind("thesis/", 0) == 0 || plan.files[k] == "beyond/path-line-10kmh-ehpv.toml";
+    const double v = thesis ? 1.0 : 0.4;  // every new controller at 40 % of the thesis one
+    runs[k].metrics = {{"rms_angle_error_deg", v}, {"rms_tracking_error_straight_m", 0.01 * v},
+                       {"rms_tracking_error_curve_m", 0.1 * v}};
+    runs[k].metrics_spread = {{"rms_angle_error_deg", 0.01}, {"rms_tracking_error_straight_m", nullptr},
+                              {"rms_tracking_error_curve_m", nullptr}};
+  }
+  const auto failing = std::find(plan.files.begin(), plan.files.end(), "beyond/hil-sine-smith.toml");
+  ASSERT_NE(failing, plan.files.end());
+  runs[static_cast<std::size_t>(failing - plan.files.begin())].error = "the simulation diverged";
+  BeyondImpulses impulses;
+  impulses.counts = {215, 85, 63};
+  impulses.errors[1] = "no ECU";
+  const std::string out_dir = testing::TempDir() + "/beyond-report-test";
+  std::ostringstream out;
+  const BeyondResult res = ReportBeyond(plan, runs, impulses, out_dir, out);
+  ASSERT_EQ(res.rows.size(), plan.rows.size());
+  for (const auto& r : res.rows) {
+    SCOPED_TRACE(r.what);
+    if (r.beyond_file == "beyond/hil-sine-smith.toml") {
+      EXPECT_EQ(r.error, "the simulation diverged");
+      EXPECT_FALSE(r.met);
+      continue;
+    }
+    EXPECT_TRUE(r.error.empty());
+    EXPECT_NEAR(r.beyond / r.thesis, 0.4, 1e-12);
+    if (r.absolute_target == 0.0) {
+      EXPECT_DOUBLE_EQ(r.target, 0.5 * r.thesis);
+      EXPECT_TRUE(r.met);
+    }
+  }
+  // The counts stop at the first failure, as when they ran one after the other.
+  EXPECT_EQ(res.impulses_thesis, 215U);
+  EXPECT_EQ(res.impulses_hysteresis, 0U);
+  EXPECT_EQ(res.impulses_smith, 0U);
+  EXPECT_NE(out.str().find("impulse count failed: no ECU"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("FAILED: the simulation diverged  NOT MET"), std::string::npos) << out.str();
+  std::filesystem::remove_all(out_dir);
 }
 
 }  // namespace
