@@ -169,6 +169,11 @@ ReportEntry LoadSensitivity(const std::vector<Scenario>& scenarios, const std::v
 // Valve identification at the thesis's three pump flows, one task each; then a CSV, a plot and
 // report notes.
 const std::vector<double> kValveFlowsLpm = {9.5, 14.5, 19.3};
+// RunTasks' costs of the identifications, about their simulated seconds (a scenario's cost is
+// its duration times its repetitions): one flow's 22 set-point steps; one dead-time run.
+constexpr double kValveCostS = 30.0;
+constexpr double kFirstMotionCostS = 2.0;
+constexpr double kSineLagCostS = 14.0;
 
 std::string ValveReport(const std::string& out_dir, const std::vector<ValveIdentification>& ids,
                         std::string& plot_path) {
@@ -376,7 +381,7 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
     tasks.push_back(RunTask(scenarios[i], ro, runs[i], opt.progress, done, scenarios.size(), progress_mutex));
   }
   for (std::size_t f = 0; f < kValveFlowsLpm.size(); ++f) {
-    tasks.push_back({0.0, [&, f] {
+    tasks.push_back({kValveCostS, [&, f] {
                        try {
                          valve_ids[f] = IdentifyValve(scenarios.front().sim, kValveFlowsLpm[f]);
                        } catch (...) {
@@ -387,7 +392,7 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
   for (auto& d : dead_times) {  // the method the run does not use
     const Scenario& sc = scenarios[d.scenario];
     const std::size_t other = sc.tau_dt_method == DeadTimeMethod::kFirstMotion ? 1 : 0;
-    tasks.push_back({0.0, [&sc, &d, other] { IdentifyDeadTimeInto(sc, other, d); }});
+    tasks.push_back({other == 0 ? kFirstMotionCostS : kSineLagCostS, [&sc, &d, other] { IdentifyDeadTimeInto(sc, other, d); }});
   }
   if (beyond.enabled && beyond.load_error.empty()) {
     RunOptions quiet = ro;
