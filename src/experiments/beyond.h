@@ -3,7 +3,7 @@
 //
 // Each row pairs a thesis scenario (scenarios/thesis/X.toml) with its copy under
 // scenarios/beyond/ that changes only the controller (controller.kind = "smith", or
-// eps.controller_kind = "delay_aware", or the tracker: tracker.law = "delay_compensated"), runs both with RunScenario (every repetition) and scores
+// eps.controller_kind = "delay_aware", or the tracker: tracker.law = "delay_compensated"), runs both with RunScenario (every repetition; reproduce reuses its own runs of the thesis files) and scores
 // the row's metric against its target: "half" (new <= thesis / 2) or an absolute bound.
 // The impulse count of the Test 2 line (first repetition, the steering ECU's controller
 // counter) compares the thesis's direction rule with the hysteresis (controller.direction).
