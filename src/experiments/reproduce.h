@@ -1,6 +1,11 @@
 // `ehsteer reproduce`: every scenario of a folder (scenarios/thesis by default), one table on
 // stdout, and an HTML report with every plot and the valve identification. Both open with the
 // calibration ledger (ledger.h): every parameter, its value and where it comes from.
+// Everything that runs a twin (the scenarios, the beyond section's own scenarios and impulse
+// counts, the valve and dead-time identifications) goes to one pool on every core (RunTasks,
+// runner.h); the table and the report are then built in file order, so they do not depend on
+// the order runs end in. Work is not done twice: the beyond section scores the thesis files
+// with this loop's runs of them, and the dead-time table takes each run's own identification.
 #pragma once
 
 #include <ostream>
