@@ -57,23 +57,7 @@ std::vector<BeyondRow> BeyondRows() {
 std::uint64_t CountImpulses(Scenario sc) {
   ResolveDeadTime(sc);
   ResolveLoadOrifice(sc);
-  const sim::SimConfig cfg = RepetitionConfig(sc, 0);
-  can::VirtualBus bus1(sim::ChannelParams(1));
-  can::VirtualBus bus2(sim::ChannelParams(2));
-  sim::HilRig rig(cfg, bus1, bus2, /*with_ecu=*/true);
-  const TimeNs dt_ns = rig.step_ns();
-  const TimeNs end = FromSeconds(cfg.duration_s);
-  TimeNs next_node = 0;
-  for (TimeNs now = 0; now <= end && !rig.Finished(); now += dt_ns) {
-    if (now >= next_node) {
-      bus1.AdvanceTo(now);
-      bus2.AdvanceTo(now);
-      next_node += kNodeTickNs;
-      rig.ServiceNodes(now);
-    }
-    rig.StepPlant(now);
-  }
-  return rig.ecu() ? rig.ecu()->status().controller.impulses : 0;
+  return sim::RunSimulation(RepetitionConfig(sc, 0), sim::SimObservers{}).controller_impulses;
 }
 
 namespace {

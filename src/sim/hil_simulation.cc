@@ -453,6 +453,7 @@ SimResult RunSimulation(const SimConfig& config, const SimObservers& observers) 
   const auto& st = rig.ecu()->status();
   result.malformed_frames = st.malformed_frames + rig.pved().malformed_frames() + rig.eps().malformed_frames();
   result.valve_commands = st.commands_sent;
+  result.controller_impulses = st.controller.impulses;
   result.final_ecu_state = ecu::ToString(st.state);
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

@@ -99,6 +99,7 @@ struct SimResult {
   std::uint64_t frames_ch2 = 0;
   std::uint64_t malformed_frames = 0;
   std::uint64_t valve_commands = 0;
+  std::uint64_t controller_impulses = 0;  ///< static-friction impulses the ECU's controller fired
   std::string final_ecu_state;
   double hil_orifice_area_mm2 = 0.0;  ///< the orifice used (found or given)
   // Field tests
