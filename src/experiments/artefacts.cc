@@ -152,6 +152,47 @@ void WriteRunCsv(const std::string& path, const sim::SimSeries& s, const std::ve
   if (!out) throw std::runtime_error(fmt::format("error writing {}", path));
 }
 
+void WriteDecimatedRunCsv(const std::string& path, const sim::SimSeries& s, const std::vector<double>& tracking_m,
+                          std::size_t bucket_rows) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error(fmt::format("cannot write {}", path));
+  const bool field = s.x_m.size() == s.t_s.size() && !s.x_m.empty();
+  const bool tracking = field && tracking_m.size() == s.t_s.size();
+  WriteCsvHeader(out, field, tracking);
+  CsvRowWriter rows(out);
+  sim::SimSeries& in = const_cast<sim::SimSeries&>(s);  // Columns() only reads here
+  auto cols = Columns(in);
+  std::vector<const std::vector<double>*> all(cols.begin(), cols.end());
+  if (field) all.insert(all.end(), {&s.x_m, &s.y_m, &s.yaw_deg, &s.tracker_lateral_m});
+  sim::SimSeries two;
+  auto out_cols = Columns(two);
+  std::vector<std::vector<double>*> two_all(out_cols.begin(), out_cols.end());
+  if (field) two_all.insert(two_all.end(), {&two.x_m, &two.y_m, &two.yaw_deg, &two.tracker_lateral_m});
+  std::vector<double> two_tracking;
+  const std::size_t n = s.t_s.size();
+  const std::size_t b = std::max<std::size_t>(1, bucket_rows);
+  for (std::size_t first = 0; first < n; first += b) {
+    const std::size_t last = std::min(n, first + b);  // one past
+    for (std::size_t c = 0; c < all.size(); ++c) {
+      const auto [lo, hi] = std::minmax_element(all[c]->begin() + static_cast<std::ptrdiff_t>(first),
+                                                all[c]->begin() + static_cast<std::ptrdiff_t>(last));
+      *two_all[c] = {*lo, *hi};
+    }
+    two.t_s = {s.t_s[first], s.t_s[last - 1]};
+    if (tracking) {
+      const auto [lo, hi] = std::minmax_element(tracking_m.begin() + static_cast<std::ptrdiff_t>(first),
+                                                tracking_m.begin() + static_cast<std::ptrdiff_t>(last));
+      two_tracking = {*lo, *hi};
+    } else {
+      two_tracking.clear();
+    }
+    for (std::size_t r = 0; r < 2; ++r) rows.Row(two, r, field, two_tracking);
+  }
+  rows.Flush();
+  out.flush();
+  if (!out) throw std::runtime_error(fmt::format("error writing {}", path));
+}
+
 RunStream::RunStream(const std::string& csv_path, const std::string& plot_csv_path, std::size_t bucket_rows,
                      double metrics_from_s, bool keep_pressures, bool keep_signals)
     : csv_path_(csv_path), plot_path_(plot_csv_path), bucket_rows_(bucket_rows), from_s_(metrics_from_s),

@@ -42,6 +42,11 @@ std::string RepetitionCsvPath(const std::string& base, int index);
 std::vector<std::string> CsvColumnNames(bool field, bool tracking);
 /// Writes a whole run's rows; `tracking_m` (one a row, or empty) is the tracking_error_m column.
 void WriteRunCsv(const std::string& path, const sim::SimSeries& series, const std::vector<double>& tracking_m);
+/// The decimated copy of a whole run (field runs, kept in memory) for its time-history plot: per
+/// bucket of `bucket_rows` rows the per-column minimum at the bucket's first time and the maximum at
+/// its last, as RunStream writes it for the other runs, field and tracking columns included.
+void WriteDecimatedRunCsv(const std::string& path, const sim::SimSeries& series, const std::vector<double>& tracking_m,
+                          std::size_t bucket_rows);
 
 /// The CSV rows' text (columns above), appended to one buffer that goes to `out` when it is
 /// nearly full and on Flush(); the buffer is allocated once, when the writer is made.

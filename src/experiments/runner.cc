@@ -62,7 +62,7 @@ RunCalibration Calibrate(Scenario& sc) {
 
 // One repetition run and its metrics; its rows go to `csv` (and, for a long first run, a
 // decimated copy to `plot_csv`) as they come, or - field runs, kept whole for the tracking
-// error - after the run.
+// error - after the run (the decimated copy too).
 struct Repetition {
   sim::SimResult result;
   nlohmann::json metrics;
@@ -79,6 +79,10 @@ Repetition RunRepetition(const Scenario& sc, const sim::SimConfig& cfg, const si
       tracking = guidance::ComputeTrackingError(*path, rep.result.series.x_m, rep.result.series.y_m).errors_m;
     }
     WriteRunCsv(csv, rep.result.series, tracking);
+    if (!plot_csv.empty()) {
+      const std::size_t rows = rep.result.series.t_s.size();
+      WriteDecimatedRunCsv(plot_csv, rep.result.series, tracking, (rows + kMaxPlotRows / 2 - 1) / (kMaxPlotRows / 2));
+    }
     rep.metrics = ComputeMetrics(sc, rep.result, path);
     return rep;
   }
@@ -126,7 +130,7 @@ RunOutput RunScenario(Scenario sc, const RunOptions& opt) {
     }
     const std::string csv = RepetitionCsvPath(files.base, i);
     const std::size_t rows = static_cast<std::size_t>(cfg.duration_s / cfg.log_period_s) + 2;
-    const bool decimate = !field && i == 0 && opt.plots && rows > kMaxPlotRows;
+    const bool decimate = i == 0 && opt.plots && rows > kMaxPlotRows;
     if (decimate) files.plot_csv_path = files.base + "-plot.csv";
     Repetition rep = RunRepetition(sc, cfg, observers, csv, decimate ? files.plot_csv_path : "", path);
     simulated_before += rep.result.duration_s;

@@ -165,5 +165,45 @@ TEST(RunStream, StreamedCsvEqualsTheWholeRunsCsv) {
   std::filesystem::remove_all(dir);
 }
 
+// A field run's plot copy: per bucket the minimum at its first time and the maximum at its last,
+// for every column, the field and tracking columns too; a short last bucket counts.
+TEST(WriteDecimatedRunCsv, KeepsEachBucketsEnvelopeOfEveryColumnAFieldRunHas) {
+  sim::SimSeries s;
+  const std::size_t n = 10;
+  s.Reserve(n, /*field=*/true);
+  std::vector<double> tracking;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = (i % 2 == 0 ? 1.0 : -1.0) * static_cast<double>(i);  // 0 -1 2 -3 ...
+    s.t_s.push_back(0.01 * static_cast<double>(i));
+    for (auto* c : {&s.target_deg, &s.measured_deg, &s.angle_deg, &s.setpoint, &s.spool, &s.p_a_bar, &s.p_b_bar,
+                    &s.p_pump_bar, &s.load_n, &s.ehpv_flow_lpm, &s.column_deg, &s.deflection_deg,
+                    &s.motor_torque_nm, &s.p_ls_bar, &s.pump_flow_lpm, &s.x_m, &s.y_m, &s.yaw_deg,
+                    &s.tracker_lateral_m}) {
+      c->push_back(v);
+    }
+    tracking.push_back(-v);
+  }
+  const auto path = std::filesystem::path(::testing::TempDir()) /
+                    fmt::format("ehsteer-decimated-{}.csv", std::random_device{}());
+  WriteDecimatedRunCsv(path.string(), s, tracking, 4);  // buckets 0-3, 4-7, 8-9
+  std::ifstream in(path);
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_NE(header.find("tracking_error_m"), std::string::npos);
+  EXPECT_NE(header.find("x_m"), std::string::npos);
+  std::vector<std::string> rows;
+  while (std::getline(in, line)) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 6U);
+  // Bucket 0-3: values 0 -1 2 -3 -> min -3 at t 0.00, max 2 at t 0.03; tracking min -2, max 3.
+  EXPECT_EQ(rows[0].substr(0, 13), "0.000,-3.0000");
+  EXPECT_EQ(rows[1].substr(0, 12), "0.030,2.0000");
+  EXPECT_NE(rows[0].find(",-2.0000,"), std::string::npos) << rows[0];  // tracking minimum
+  EXPECT_NE(rows[1].find(",3.0000,"), std::string::npos) << rows[1];   // tracking maximum
+  // The short last bucket 8-9: 8 -9 -> min -9 at t 0.08, max 8 at t 0.09.
+  EXPECT_EQ(rows[4].substr(0, 13), "0.080,-9.0000");
+  EXPECT_EQ(rows[5].substr(0, 12), "0.090,8.0000");
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace ehsteer::experiments
