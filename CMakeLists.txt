@@ -23,11 +23,19 @@ if(EHSTEER_SANITIZE)
   # -DEHSTEER_SANITIZE_DEBUG=-g for a debugging session.
   set(EHSTEER_SANITIZE_DEBUG "-g1" CACHE STRING "Debug-info level of the sanitizer build")
   add_compile_options(${EHSTEER_SANITIZE_DEBUG})
+  # -O1 (after the build type's -O2, so it wins), the level AddressSanitizer's documentation
+  # recommends: the same checks on every access and every UB site, for a good deal less compile
+  # time than -O2's inlining and vectorizing of instrumented code (docs/benchmarks.md "Test
+  # suite time"). -DEHSTEER_SANITIZE_OPT=-O2 for the old level.
+  set(EHSTEER_SANITIZE_OPT "-O1" CACHE STRING "Optimization level of the sanitizer build")
+  add_compile_options(${EHSTEER_SANITIZE_OPT})
 endif()
 if(EHSTEER_FUZZ)
   include(cmake/fuzz.cmake)
 endif()
 include(cmake/pch.cmake)
+include(cmake/unity.cmake)
+include(cmake/linker.cmake)
 
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -61,6 +69,7 @@ if(EHSTEER_FUZZ)
   endforeach()
   add_subdirectory(fuzz)
   ehsteer_precompile_headers()
+  ehsteer_unity_exclusions()
   return()
 endif()
 
@@ -82,3 +91,4 @@ if(NOT EHSTEER_SANITIZE)
 endif()
 
 ehsteer_precompile_headers()  # cmake/pch.cmake: every target above
+ehsteer_unity_exclusions()    # cmake/unity.cmake

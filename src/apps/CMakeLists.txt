@@ -90,3 +90,14 @@ add_test(NAME calibrate_cli_tests
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test/calibrate_cli_test.sh
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(calibrate_cli_tests PROPERTIES RUN_SERIAL TRUE TIMEOUT 400)
+# Scheduling only (tools/test.sh, docs/benchmarks.md "Test suite time"): the real-time tests
+# (RUN_SERIAL above) carry the label `realtime`, which tools/test.sh runs apart from the rest; the
+# long CLI scripts start first (COST: seconds, roughly, under the sanitizers) instead of trailing
+# behind the unit tests on one core.
+set_tests_properties(calibrate_cli_tests two_process_tests field_process_tests PROPERTIES LABELS realtime)
+if(EHSTEER_NODE)
+  set_tests_properties(vt_browser_tests PROPERTIES LABELS realtime)
+endif()
+set_tests_properties(cli_tests PROPERTIES COST 40)
+set_tests_properties(bad_input_tests can_cli_tests field_cli_tests PROPERTIES COST 10)
+set_tests_properties(faults_cli_tests vt_cli_tests PROPERTIES COST 4)
