@@ -1,6 +1,6 @@
 # The linker: LLVM's lld (Debian package lld) when the compiler can use it, else the default
 # (GNU ld). Every test binary and `ehsteer` link the static libraries of all the modules below
-# them; lld links them several times faster than GNU ld, with the same result.
+# them; lld links them in about half the CPU time of GNU ld (ASan `ehsteer`: 0.9 vs 2.0 s).
 # -DEHSTEER_LINKER=bfd (or gold, mold) picks another; -DEHSTEER_LINKER= keeps the compiler's.
 include(CheckLinkerFlag)
 set(EHSTEER_LINKER "lld" CACHE STRING "Linker for -fuse-ld= (lld, mold, gold, bfd; empty: the compiler's default)")

@@ -3,6 +3,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config      # compiler and build
+  lld                                              # a faster linker (cmake/linker.cmake)
   libfmt-dev libspdlog-dev nlohmann-json3-dev      # formatting, logging, JSON
   libtomlplusplus-dev libcli11-dev                 # scenario files, CLI
   libgeographiclib-dev                             # WGS84 <-> local frames
