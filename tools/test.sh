@@ -27,15 +27,18 @@ status=0
 # built at the lowest CPU priority (nice 19: the real-time processes, SCHED_FIFO where they ask
 # for it, take the CPU whenever they need it).
 echo "== real-time tests, Release and ASan/UBSan side by side; the fuzz build beside them =="
-realtime() {  # realtime <build dir> <name>
-  local rc=0
-  timed "$2 real-time tests" ctest --test-dir "$1" -L realtime -j1 --output-on-failure --timeout 600 \
-    > "$1/realtime-tests.log" 2>&1 || rc=1
-  echo "$rc" > "$1/realtime-tests.rc"
+# field_process_tests binds fixed UDP ports (23001 ...), so its two copies must not overlap: the
+# Release one in the Release chain, the ASan/UBSan one on its own after both chains.
+realtime() {  # realtime <build dir> <name> <ctest selection>...
+  local dir="$1" name="$2" rc=0
+  shift 2
+  timed "$name real-time tests" ctest --test-dir "$dir" -L realtime "$@" -j1 --output-on-failure \
+    --timeout 600 > "$dir/realtime-tests.log" 2>&1 || rc=1
+  echo "$rc" > "$dir/realtime-tests.rc"
 }
 realtime build Release 2> build/realtime-tests.time &
 rt_release=$!
-realtime build-asan ASan/UBSan 2> build-asan/realtime-tests.time &
+realtime build-asan ASan/UBSan -E '^field_process_tests$' 2> build-asan/realtime-tests.time &
 rt_asan=$!
 # The libFuzzer harnesses (fuzz/README.md): a clang build of just them and the libraries they
 # link, run below. Without a clang that links libFuzzer they skip, saying why.
@@ -53,6 +56,8 @@ for dir in build build-asan; do
   cat "$dir/realtime-tests.log" "$dir/realtime-tests.time"
   [ "$(cat "$dir/realtime-tests.rc")" = 0 ] || status=1
 done
+timed "ASan/UBSan field_process_tests" ctest --test-dir build-asan -R '^field_process_tests$' \
+  --output-on-failure --timeout 600 || status=1
 
 # 2. Everything else (the unit tests and the CLI scripts), all cores, one configuration at a time.
 echo "== Release =="
