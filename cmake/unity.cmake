@@ -56,9 +56,11 @@ function(ehsteer_unity_exclusions)
   if(NOT EHSTEER_UNITY)
     return()
   endif()
+  # Only the modules this configuration adds (the fuzz configuration has no apps or vt).
+  get_property(added DIRECTORY "${PROJECT_SOURCE_DIR}" PROPERTY SUBDIRECTORIES)
   foreach(file IN LISTS EHSTEER_UNITY_SKIP)
     string(REGEX MATCH "^src/[^/]+" module_dir "${file}")
-    if(EXISTS "${PROJECT_SOURCE_DIR}/${module_dir}/CMakeLists.txt")
+    if("${PROJECT_SOURCE_DIR}/${module_dir}" IN_LIST added)
       set_source_files_properties("${PROJECT_SOURCE_DIR}/${file}"
         DIRECTORY "${PROJECT_SOURCE_DIR}/${module_dir}"
         PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
