@@ -7,7 +7,7 @@
 # A source that cannot share a batch (a name in an anonymous namespace, a macro or a
 # `using namespace` that collides with another file of its target) is excluded in its module's
 # CMakeLists with set_source_files_properties(... PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON),
-# never by editing it.
+# never by editing it. cmake/unity_collisions.py BUILD_DIR [target...] finds them.
 # Default: on for a build without a compiler launcher (CI, the quick start, a clean build), off
 # with ccache, where a developer's rebuild of one edited file should not recompile its batch.
 # -DEHSTEER_UNITY=OFF builds file by file (e.g. to check that every file compiles on its own).
