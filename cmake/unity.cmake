@@ -35,6 +35,7 @@ set(EHSTEER_UNITY_SKIP
   src/control/test/eps_controller_test.cc       # kDt
   src/control/test/smith_controller_test.cc     # kDt, kTol, Engaged
   src/control/test/direction_detector_test.cc   # kDt
+  src/ecu/test/gnss_node_test.cc                # kFrameCountTol
   src/ecu/test/path_tracker_node_test.cc        # kLat0Deg, TestFrame, ...
   src/experiments/faults.cc                     # kNodeTickNs
   src/experiments/beyond.cc                     # kNodeTickNs
@@ -44,7 +45,9 @@ set(EHSTEER_UNITY_SKIP
   src/guidance/test/chained_form_test.cc        # kPi, kDt
   src/guidance/test/no_alloc_test.cc            # its namespace `testing` hides ::testing
   src/plant/test/cylinder_test.cc               # kDt
+  src/plant/test/geometry_test.cc               # kMmPerDegTol
   src/plant/test/hydrostatic_valve_test.cc      # kDt, kDtNs
+  src/plant/test/pump_test.cc                   # kSupplyPressureTolPa
   src/plant/test/steering_plant_test.cc         # kDtNs
   src/vehicle/gnss.cc                           # WrapAngle
   src/vt/test/vt_server_test.cc                 # kThesisSwitchId
