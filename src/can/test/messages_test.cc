@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "can/test/test_frames.h"
+#include "common/test/tolerances.h"
 #include "common/error.h"
 #include "common/units.h"
 
@@ -27,6 +28,13 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::uint8_t kGnssSa = 0x1D;
 constexpr std::uint8_t kEcuSa = 0x19;
 constexpr std::uint8_t kTrackerSa = 0x1C;
+// A decoded value against the one encoded: a whole number of its resolution comes back but for
+// the multiplication's rounding (of order 1e-15 relative; 1e-9 leaves room for values up to 1e5).
+constexpr double kScaledRoundTripTol = 1e-9;
+// Half a resolution step plus that rounding: a value between two steps comes back as the nearer.
+constexpr double kHalfStepRoundingTol = 1e-9;
+// Attitude's yaw is sent in 1e-4 rad steps (docs/can-database.md): -2.0 rad is not a whole number of them.
+constexpr double kAttitudeYawResolutionRad = 1e-4;
 
 #define EXPECT_FRAME_EQ(actual, expected) EXPECT_EQ(Describe(actual), Describe(expected))
 
@@ -60,8 +68,8 @@ TEST(GnssPosition, RoundTripsWithinResolution) {
     const GnssPositionRapidUpdate m{lat(rng), lon(rng)};
     const auto d = DecodeGnssPositionRapidUpdate(Encode(m, kGnssSa));
     ASSERT_TRUE(d.ok);
-    EXPECT_NEAR(*d.value.latitude_deg, *m.latitude_deg, kLatLonResolutionDeg / 2 + 1e-12);
-    EXPECT_NEAR(*d.value.longitude_deg, *m.longitude_deg, kLatLonResolutionDeg / 2 + 1e-12);
+    EXPECT_NEAR(*d.value.latitude_deg, *m.latitude_deg, kLatLonResolutionDeg / 2 + ehsteer::test::kRoundOffTol);
+    EXPECT_NEAR(*d.value.longitude_deg, *m.longitude_deg, kLatLonResolutionDeg / 2 + ehsteer::test::kRoundOffTol);
   }
 }
 
@@ -112,7 +120,7 @@ TEST(Speed, RoundTrips) {
   ASSERT_TRUE(d.ok) << d.reason;
   EXPECT_EQ(d.value.sid, 200);
   EXPECT_FALSE(d.value.water_speed_m_s.has_value());
-  EXPECT_NEAR(*d.value.ground_speed_m_s, 12.34, 1e-9);
+  EXPECT_NEAR(*d.value.ground_speed_m_s, 12.34, kScaledRoundTripTol);
   EXPECT_EQ(d.value.speed_direction, 1);
   EXPECT_EQ(d.value.water_reference_type, 0xFF);
 }
@@ -160,19 +168,19 @@ TEST(VesselHeading, RoundTripsYawInMinusPiToPi) {
     m.reference = HeadingReference::kMagnetic;
     const auto d = DecodeVesselHeading(Encode(m, kGnssSa));
     ASSERT_TRUE(d.ok) << d.reason;
-    EXPECT_NEAR(*d.value.yaw_rad, *m.yaw_rad, kAngleResolutionRad / 2 + 1e-9);
-    EXPECT_NEAR(*d.value.deviation_rad, -0.01, 1e-9);
+    EXPECT_NEAR(*d.value.yaw_rad, *m.yaw_rad, kAngleResolutionRad / 2 + kHalfStepRoundingTol);
+    EXPECT_NEAR(*d.value.deviation_rad, -0.01, kScaledRoundTripTol);
     EXPECT_FALSE(d.value.variation_rad.has_value());
     EXPECT_EQ(d.value.reference, HeadingReference::kMagnetic);
   }
 }
 
 TEST(VesselHeading, ConversionHelpersAreInverse) {
-  EXPECT_NEAR(YawFromHeading(0.0), kPi / 2, 1e-12);
-  EXPECT_NEAR(YawFromHeading(kPi / 2), 0.0, 1e-12);
-  EXPECT_NEAR(YawFromHeading(3 * kPi / 2), kPi, 1e-12);  // west is +pi, not -pi
-  EXPECT_NEAR(HeadingFromYaw(-kPi / 2), kPi, 1e-12);
-  EXPECT_NEAR(HeadingFromYaw(YawFromHeading(5.0)), 5.0, 1e-12);
+  EXPECT_NEAR(YawFromHeading(0.0), kPi / 2, ehsteer::test::kRoundOffTol);
+  EXPECT_NEAR(YawFromHeading(kPi / 2), 0.0, ehsteer::test::kRoundOffTol);
+  EXPECT_NEAR(YawFromHeading(3 * kPi / 2), kPi, ehsteer::test::kRoundOffTol);  // west is +pi, not -pi
+  EXPECT_NEAR(HeadingFromYaw(-kPi / 2), kPi, ehsteer::test::kRoundOffTol);
+  EXPECT_NEAR(HeadingFromYaw(YawFromHeading(5.0)), 5.0, ehsteer::test::kRoundOffTol);
 }
 
 // --- 4. Attitude -------------------------------------------------------------------------------
@@ -203,9 +211,9 @@ TEST(Attitude, RoundTrips) {
   m.roll_rad = 0.25;
   const auto d = DecodeAttitude(Encode(m, kGnssSa));
   ASSERT_TRUE(d.ok) << d.reason;
-  EXPECT_NEAR(*d.value.yaw_rad, -2.0, 1e-4);
-  EXPECT_NEAR(*d.value.pitch_rad, -0.1, 1e-9);
-  EXPECT_NEAR(*d.value.roll_rad, 0.25, 1e-9);
+  EXPECT_NEAR(*d.value.yaw_rad, -2.0, kAttitudeYawResolutionRad);
+  EXPECT_NEAR(*d.value.pitch_rad, -0.1, kScaledRoundTripTol);
+  EXPECT_NEAR(*d.value.roll_rad, 0.25, kScaledRoundTripTol);
 }
 
 TEST(Attitude, ClampsRollBelowNotAvailableCode) {
@@ -235,7 +243,7 @@ TEST(TargetAngle, RoundTripsAndRejectsUnknownMode) {
   const auto d = DecodeTargetAngle(MakeFrame(0x600, false, {0x01, 0xDA, 0xFD}));
   ASSERT_TRUE(d.ok) << d.reason;
   EXPECT_TRUE(d.value.auto_steer_on);
-  EXPECT_NEAR(d.value.target_angle_deg, -5.5, 1e-12);
+  EXPECT_NEAR(d.value.target_angle_deg, -5.5, ehsteer::test::kRoundOffTol);
   const auto bad = DecodeTargetAngle(MakeFrame(0x600, false, {0x02, 0x00, 0x00}));
   EXPECT_FALSE(bad.ok);
   EXPECT_STRNE(bad.reason, "");
@@ -277,7 +285,7 @@ TEST(SteeredWheelAngle, RoundTripsAcrossRange) {
     const double a = deg(rng);
     const auto d = DecodeSteeredWheelAngle(Encode(SteeredWheelAngle{a}));
     ASSERT_TRUE(d.ok);
-    EXPECT_NEAR(*d.value.wheel_angle_deg, a, kWheelAngleResolutionDeg / 2 + 1e-9);
+    EXPECT_NEAR(*d.value.wheel_angle_deg, a, kWheelAngleResolutionDeg / 2 + kHalfStepRoundingTol);
   }
 }
 
@@ -341,7 +349,7 @@ TEST(GuidanceSystemCommand, RoundTripsAcrossRange) {
     const auto d = DecodeGuidanceSystemCommand(Encode(m, kTrackerSa, kEcuSa));
     ASSERT_TRUE(d.ok);
     EXPECT_NEAR(*d.value.curvature_per_km, *m.curvature_per_km,
-                kCurvatureResolutionPerKm / 2 + 1e-9);
+                kCurvatureResolutionPerKm / 2 + kHalfStepRoundingTol);
   }
 }
 

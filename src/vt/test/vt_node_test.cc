@@ -26,6 +26,10 @@ constexpr double kHeadingTolDeg = 0.003;
 constexpr double kAngleTolDeg = 0.005 + 1e-9;
 constexpr double kLatLonTolDeg = 0.5e-7 + 1e-12;
 constexpr double kPositionTolM = 0.01;  // 1e-7 deg is 1.1 cm
+// The switch's 100 ms repeat, sent on the 1 ms node tick and stamped at the end of its frame.
+constexpr double kRepeatJitterS = 0.0015;
+// The steered angle shown from the curvature: 0.25 /km curvature steps at L = 2.2 m are 0.03 deg.
+constexpr double kCurvatureStepTolDeg = 0.04;
 
 can::GuidanceMachineStatus ReadyStatus() {
   can::GuidanceMachineStatus m;
@@ -144,7 +148,7 @@ TEST_F(VtNodeTest, AnnouncesOffAsTheThesisThreeByteFrameAndRepeatsItEvery100Ms) 
     EXPECT_EQ(h.frame.data[2], 0x00);
   }
   for (std::size_t i = 1; i < sw.size(); ++i) {
-    EXPECT_NEAR(ToSeconds(sw[i].ts - sw[i - 1].ts), 0.100, 0.0015);
+    EXPECT_NEAR(ToSeconds(sw[i].ts - sw[i - 1].ts), 0.100, kRepeatJitterS);
   }
   const auto d = can::DecodeGuidanceSystemCommand(sw.front().frame);
   ASSERT_TRUE(d);  // a frame the steering ECU's decoder accepts
@@ -251,7 +255,7 @@ TEST_F(VtNodeTest, WithoutChannel2TheSteeredAngleComesFromTheEstimatedCurvature)
   RunTo(kClaimDoneNs, EcuSends(m));
   EXPECT_TRUE(node_->view().steered_from_curvature);
   // 0.25 /km curvature steps at L = 2.2 m: 0.03 deg.
-  EXPECT_NEAR(node_->view().steered_deg.value, angle_deg, 0.04);
+  EXPECT_NEAR(node_->view().steered_deg.value, angle_deg, kCurvatureStepTolDeg);
   EXPECT_TRUE(std::isnan(node_->view().bus_load_ch2_pct));
 }
 
@@ -392,7 +396,7 @@ TEST_F(VtNodeTest, ATrackersGuidanceCommandIsShownAsItsSteerAngle) {
   });
   EXPECT_TRUE(node_->view().target_requested);
   // 0.25 /km curvature steps at L = 2.2 m: 0.03 deg.
-  EXPECT_NEAR(node_->view().target_deg.value, angle_deg, 0.04);
+  EXPECT_NEAR(node_->view().target_deg.value, angle_deg, kCurvatureStepTolDeg);
 }
 
 TEST(VtNodeConfigTest, BadValuesAreRejectedNamingTheField) {
