@@ -31,7 +31,7 @@ bool AngleRawInPi(std::int16_t raw) {
 
 }  // namespace
 
-double YawFromHeading(double heading_rad) { return WrapPi(kPi / 2.0 - heading_rad); }
+double YawFromHeading(double heading_rad) { return WrapToPi(kPi / 2.0 - heading_rad); }
 
 double HeadingFromYaw(double yaw_rad) {
   double h = std::fmod(kPi / 2.0 - yaw_rad, kTwoPi);
@@ -141,7 +141,7 @@ Frame Encode(const Attitude& msg, std::uint8_t source, std::uint8_t priority) {
   f.data[0] = msg.sid;
   std::optional<double> wire_yaw;
   if (msg.yaw_rad && std::isfinite(*msg.yaw_rad)) {
-    wire_yaw = WrapPi(HeadingFromYaw(*msg.yaw_rad));
+    wire_yaw = WrapToPi(HeadingFromYaw(*msg.yaw_rad));
   }
   PutU16(f, 1, AngleToRaw(wire_yaw));
   PutU16(f, 3, AngleToRaw(Negate(msg.pitch_rad)));

@@ -157,12 +157,6 @@ inline const char* CheckStandard(const Frame& f, std::uint32_t id, std::uint8_t 
   return CheckDlc(f, min_dlc);
 }
 
-/// Maps an angle to (-pi, pi].
-inline double WrapPi(double a) {
-  double w = std::remainder(a, kTwoPi);
-  if (w <= -kPi) w += kTwoPi;
-  return w;
-}
 
 inline std::optional<double> Negate(const std::optional<double>& v) {
   if (!v) return std::nullopt;

@@ -2,6 +2,7 @@
 // says otherwise (_deg, _lpm, _bar, _mm ...).
 #pragma once
 
+#include <cmath>
 #include <numbers>
 
 namespace ehsteer {
@@ -9,6 +10,13 @@ namespace ehsteer {
 inline constexpr double kPi = std::numbers::pi;
 constexpr double DegToRad(double deg) { return deg * kPi / 180.0; }
 constexpr double RadToDeg(double rad) { return rad * 180.0 / kPi; }
+/// The angle mapped to (-pi, pi] by remainder(a, 2 pi). An angle already inside comes back
+/// unchanged without the call (remainder's quotient is 0 there, so it would return a exactly).
+inline double WrapToPi(double a_rad) {
+  if (std::fabs(a_rad) < kPi) return a_rad;
+  const double a = std::remainder(a_rad, 2.0 * kPi);
+  return a <= -kPi ? a + 2.0 * kPi : a;
+}
 constexpr double LpmToM3s(double lpm) { return lpm / 60'000.0; }
 constexpr double M3sToLpm(double m3s) { return m3s * 60'000.0; }
 constexpr double BarToPa(double bar) { return bar * 1e5; }

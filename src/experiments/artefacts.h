@@ -67,8 +67,10 @@ class CsvRowWriter {
   std::size_t used_ = 0;
 };
 
-/// Rows above which the plot draws a decimated copy of the CSV (<name>-plot.csv).
-inline constexpr std::size_t kMaxPlotRows = 20000;
+/// Rows above which the plot draws a decimated copy of the CSV (<name>-plot.csv): 2 500 buckets,
+/// about three per pixel of the 900-pixel-wide time-history plot, so the envelope looks the same;
+/// more rows only cost gnuplot time (the Test 1 plots were half of reproduce's gnuplot time).
+inline constexpr std::size_t kMaxPlotRows = 5000;
 
 /// Rows of a run without a field as they come (sim::SeriesSink): each one to the CSV, a
 /// decimated copy to the plot CSV (when its path is not empty), into the streamed metrics (RMS

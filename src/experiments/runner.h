@@ -46,7 +46,7 @@ struct RunOutput {
 
 /// Runs and writes <out_dir>/<OutputStem(name)>.csv, .svg, .json; runs without a field stream
 /// their rows (the CSV is written as the run goes, memory stays flat for a constant target) and
-/// a run of more than 20 000 rows is plotted from a decimated copy, <name>-plot.csv; the JSON holds "scenario", "file",
+/// a run of more than kMaxPlotRows (5 000) rows is plotted from a decimated copy, <name>-plot.csv; the JSON holds "scenario", "file",
 /// "description", "metrics", "config", "run", "notes" and "outputs". Throws ConfigError on bad input,
 /// std::runtime_error when an output cannot be written.
 RunOutput RunScenario(Scenario scenario, const RunOptions& options);

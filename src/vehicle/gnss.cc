@@ -10,11 +10,6 @@ namespace {
 
 constexpr double kSecondsPerHour = 3600.0;
 
-double WrapAngle(double a) {
-  a = std::remainder(a, 2.0 * kPi);
-  return a <= -kPi ? a + 2.0 * kPi : a;
-}
-
 }  // namespace
 
 void GnssParams::Validate() const {
@@ -119,7 +114,7 @@ bool InsHeading::Step(const InsInputs& in, TimeNs now) {
     next_sample_ += period_ns_;
   }
   const double white = DegToRad(params_.heading_noise_std_deg) * normal_(rng_);
-  sample_.heading_rad = WrapAngle(in.yaw_true_rad + heading_error_rad_ + white);
+  sample_.heading_rad = WrapToPi(in.yaw_true_rad + heading_error_rad_ + white);
   sample_.yaw_rate_rad_s = in.yaw_rate_true_rad_s + bias_rad_s + rate_noise;
   sample_.heading_error_rad = heading_error_rad_;
   return true;

@@ -12,11 +12,6 @@ namespace {
 
 constexpr double kKmhToMs = 1.0 / 3.6;
 
-double WrapAngle(double a) {
-  a = std::remainder(a, 2.0 * kPi);
-  return a <= -kPi ? a + 2.0 * kPi : a;
-}
-
 /// sin(h)/h, with its Taylor series where the quotient loses precision.
 double Sinc(double h) {
   if (std::fabs(h) < 1e-4) return 1.0 - h * h / 6.0;
@@ -48,7 +43,7 @@ Tractor::Tractor(const TractorParams& params, const TractorState& initial)
   RequireFinite("tractor.initial.x_m", initial.x_m);
   RequireFinite("tractor.initial.y_m", initial.y_m);
   RequireFinite("tractor.initial.yaw_rad", initial.yaw_rad);
-  state_.yaw_rad = WrapAngle(state_.yaw_rad);
+  state_.yaw_rad = WrapToPi(state_.yaw_rad);
 }
 
 bool Tractor::Step(const TractorInputs& in, double dt_s) {
@@ -58,14 +53,16 @@ bool Tractor::Step(const TractorInputs& in, double dt_s) {
   }
   TractorState& s = state_;
   if (params_.disturbances) {
-    const double a_slip = std::exp(-dt_s / params_.lateral_slip_correlation_s);
-    s.lateral_slip_m_s = a_slip * s.lateral_slip_m_s + params_.lateral_slip_std_m_s *
-                                                           std::sqrt(1.0 - a_slip * a_slip) *
-                                                           normal_(rng_);
-    const double a_yaw = std::exp(-dt_s / params_.yaw_rate_noise_correlation_s);
-    s.yaw_rate_noise_rad_s = a_yaw * s.yaw_rate_noise_rad_s + params_.yaw_rate_noise_std_rad_s *
-                                                                  std::sqrt(1.0 - a_yaw * a_yaw) *
-                                                                  normal_(rng_);
+    if (dt_s != disturbance_dt_s_) {
+      disturbance_dt_s_ = dt_s;
+      a_slip_ = std::exp(-dt_s / params_.lateral_slip_correlation_s);
+      slip_gain_ = std::sqrt(1.0 - a_slip_ * a_slip_);
+      a_yaw_ = std::exp(-dt_s / params_.yaw_rate_noise_correlation_s);
+      yaw_gain_ = std::sqrt(1.0 - a_yaw_ * a_yaw_);
+    }
+    s.lateral_slip_m_s = a_slip_ * s.lateral_slip_m_s + params_.lateral_slip_std_m_s * slip_gain_ * normal_(rng_);
+    s.yaw_rate_noise_rad_s =
+        a_yaw_ * s.yaw_rate_noise_rad_s + params_.yaw_rate_noise_std_rad_s * yaw_gain_ * normal_(rng_);
   } else {
     s.lateral_slip_m_s = 0.0;
     s.yaw_rate_noise_rad_s = 0.0;
@@ -73,7 +70,11 @@ bool Tractor::Step(const TractorInputs& in, double dt_s) {
   const double delta = Clamp(in.steer_rad, -params_.max_steer_rad, params_.max_steer_rad);
   const double v = in.speed_m_s;
   const double u = s.lateral_slip_m_s;
-  const double r = v * std::tan(delta) / params_.wheelbase_m + s.yaw_rate_noise_rad_s;
+  if (delta != tan_delta_rad_ || std::signbit(delta) != std::signbit(tan_delta_rad_)) {  // -0 too
+    tan_delta_rad_ = delta;
+    tan_delta_ = std::tan(delta);
+  }
+  const double r = v * tan_delta_ / params_.wheelbase_m + s.yaw_rate_noise_rad_s;
   const double h = 0.5 * r * dt_s;
   const double psi_m = s.yaw_rad + h;
   const double chord = dt_s * Sinc(h);
@@ -81,7 +82,7 @@ bool Tractor::Step(const TractorInputs& in, double dt_s) {
   const double sn = std::sin(psi_m);
   s.x_m += chord * (v * c - u * sn);
   s.y_m += chord * (v * sn + u * c);
-  s.yaw_rad = WrapAngle(s.yaw_rad + r * dt_s);
+  s.yaw_rad = WrapToPi(s.yaw_rad + r * dt_s);
   s.yaw_rate_rad_s = r;
   return true;
 }

@@ -20,6 +20,7 @@
 // Equations and parameter sources: docs/vehicle.md.
 #pragma once
 
+#include <limits>
 #include <random>
 
 namespace ehsteer::vehicle {
@@ -87,6 +88,12 @@ class Tractor {
   TractorState state_;
   std::mt19937 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
+  // The disturbances' exp(-dt/T) and sqrt(1 - a^2) for the last step size, and tan of the last
+  // steer: the same expressions, evaluated when their input changes (the step is constant, the
+  // steer often held).
+  double disturbance_dt_s_ = -1.0;
+  double a_slip_ = 0.0, slip_gain_ = 0.0, a_yaw_ = 0.0, yaw_gain_ = 0.0;
+  double tan_delta_rad_ = std::numeric_limits<double>::quiet_NaN(), tan_delta_ = 0.0;
 };
 
 /// Field-measured steering-cylinder force versus travel speed (docs/system.md 4.4):

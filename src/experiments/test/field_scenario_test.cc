@@ -14,6 +14,7 @@
 
 #include "common/error.h"
 #include "common/test/tolerances.h"
+#include "experiments/artefacts.h"
 #include "experiments/runner.h"
 #include "experiments/scenario.h"
 
@@ -424,8 +425,8 @@ TEST(StreamedRunTest, ALongRunIsPlottedFromADecimatedCopyAndTheCsvKeepsEveryRow)
   EXPECT_EQ(count(out.csv_path), 26001u + 1u);
   ASSERT_TRUE(out.doc["outputs"].contains("plot_csv")) << out.doc["outputs"].dump();
   const std::string plot_csv = out.doc["outputs"]["plot_csv"].get<std::string>();
-  EXPECT_LE(count(plot_csv), 20000u + 1u);
-  EXPECT_GE(count(plot_csv), 10000u);
+  EXPECT_LE(count(plot_csv), kMaxPlotRows + 1u);
+  EXPECT_GE(count(plot_csv), kMaxPlotRows / 2);
 }
 
 // A run whose model diverged used to fail with "values[118] = nan" (an index into a helper's
