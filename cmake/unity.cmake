@@ -49,7 +49,6 @@ set(EHSTEER_UNITY_SKIP
   src/plant/test/hydrostatic_valve_test.cc      # kDt, kDtNs
   src/plant/test/pump_test.cc                   # kSupplyPressureTolPa
   src/plant/test/steering_plant_test.cc         # kDtNs
-  src/vehicle/gnss.cc                           # WrapAngle
   src/vt/test/vt_server_test.cc                 # kThesisSwitchId
 )
 
