@@ -19,6 +19,10 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEHSTEER_SA
 timed "ASan/UBSan build" cmake --build build-asan -j"$jobs"
 export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1  # (plain builds ignore them)
 status=0
+failures=()  # "phase: what failed", printed again at the very end (a CI log is often read from its tail)
+fail() { status=1; failures+=("$1"); }
+# The tests a ctest run in $1 failed (ctest keeps the list in Testing/Temporary/LastTestsFailed.log).
+failed_tests() { sed 's/^[0-9]*://' "$1/Testing/Temporary/LastTestsFailed.log" 2>/dev/null | paste -sd' ' -; }
 
 # 1. The real-time tests (ctest label `realtime`: processes on the UDP bus at real time, each
 # RUN_SERIAL) take most of the suite's wall time and little CPU: they mostly wait for the clock.
@@ -29,11 +33,14 @@ status=0
 echo "== real-time tests, Release and ASan/UBSan side by side; the fuzz build beside them =="
 # field_process_tests binds fixed UDP ports (23001 ...), so its two copies must not overlap: the
 # Release one in the Release chain, the ASan/UBSan one on its own after both chains.
+# A host stall of tens of ms (this is a shared VM: wake-ups of SCHED_FIFO processes have come
+# 100 ms late) fails a real-time run for reasons outside the code, so a failed real-time test gets
+# one more attempt; the summary at the end names every test that needed it.
 realtime() {  # realtime <build dir> <name> <ctest selection>...
   local dir="$1" name="$2" rc=0
   shift 2
   timed "$name real-time tests" ctest --test-dir "$dir" -L realtime "$@" -j1 --output-on-failure \
-    --timeout 600 > "$dir/realtime-tests.log" 2>&1 || rc=1
+    --repeat until-pass:2 --timeout 600 > "$dir/realtime-tests.log" 2>&1 || rc=1
   echo "$rc" > "$dir/realtime-tests.rc"
 }
 realtime build Release 2> build/realtime-tests.time &
@@ -54,27 +61,48 @@ fuzz_build_s=$((SECONDS - fuzz_start))
 wait $rt_release $rt_asan || true
 for dir in build build-asan; do
   cat "$dir/realtime-tests.log" "$dir/realtime-tests.time"
-  [ "$(cat "$dir/realtime-tests.rc")" = 0 ] || status=1
+  [ "$(cat "$dir/realtime-tests.rc")" = 0 ] || fail "$dir real-time tests: $(failed_tests "$dir")"
 done
 timed "ASan/UBSan field_process_tests" ctest --test-dir build-asan -R '^field_process_tests$' \
-  --output-on-failure --timeout 600 || status=1
+  --output-on-failure --timeout 600 || fail "build-asan field_process_tests"
 
 # 2. Everything else (the unit tests and the CLI scripts), all cores, one configuration at a time.
 echo "== Release =="
 timed "Release tests (not real-time)" ctest --test-dir build -LE realtime -j"$jobs" --output-on-failure \
-  --timeout 300 || status=1
+  --timeout 300 || fail "build tests (not real-time): $(failed_tests build)"
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer =="
 timed "ASan/UBSan tests (not real-time)" ctest --test-dir build-asan -LE realtime -j"$jobs" \
-  --output-on-failure --timeout 600 || status=1
+  --output-on-failure --timeout 600 || fail "build-asan tests (not real-time): $(failed_tests build-asan)"
 
 # 3. The libFuzzer harnesses: a short run of each.
 echo "== libFuzzer harnesses: short runs (clang, ASan + UBSan) =="
 fuzz_ctest_start=$SECONDS
 if [ "$fuzz_status" = 0 ]; then
-  ctest --test-dir build-fuzz -j"$jobs" --output-on-failure --timeout 300 || status=1
+  ctest --test-dir build-fuzz -j"$jobs" --output-on-failure --timeout 300 ||
+    fail "build-fuzz short runs: $(failed_tests build-fuzz)"
 else
   echo "fuzz build failed: no short runs" >&2
-  status=1
+  fail "build-fuzz: the build failed"
 fi
 echo "fuzz configuration: ${fuzz_build_s} s to configure and build, $((SECONDS - fuzz_ctest_start)) s of short runs"
+
+# The summary, last, so that the tail of the log says what failed and where to look.
+echo "== summary =="
+for dir in build build-asan; do
+  retried=$(grep -E 'Test +#[0-9]+: .*\*\*\*(Failed|Timeout)' "$dir/realtime-tests.log" | sed -E 's/.*Test +#[0-9]+: ([^ ]+).*/\1/' |
+    sort -u | paste -sd' ' -) || true
+  [ -n "$retried" ] && echo "$dir: real-time tests that failed a first attempt: $retried (their output is above)"
+done
+if [ "$status" = 0 ]; then
+  echo "every phase passed"
+else
+  for f in "${failures[@]}"; do echo "FAILED $f"; done
+  # The failed checks of the shell tests (check.sh prints "FAIL ..."), with the test's own lines
+  # around them, from the real-time logs (the other phases printed theirs just above).
+  for dir in build build-asan; do
+    [ "$(cat "$dir/realtime-tests.rc")" = 0 ] && continue
+    echo "-- $dir/realtime-tests.log, the failed checks with 8 lines before each:"
+    grep -B8 -E '^FAIL |\*\*\*Failed|\*\*\*Timeout|Exception' "$dir/realtime-tests.log" | tail -60 || true
+  done
+fi
 exit $status

@@ -4,6 +4,7 @@
 #include <csignal>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -217,10 +218,14 @@ int CalibrateCommand::Impl::RunCan(std::ostream& o) {
   TimeNs next_status = loop.start_ns() + kNsPerS;
   bool asked = false;
   TimeNs finished_at = 0;
+  // The wake-ups while it steers (deadlines after the confirmation: the prompt's wait is no stall).
+  ecu::LatenessHistogram late;
+  TimeNs confirmed_at = std::numeric_limits<TimeNs>::max();
   while (true) {
-    loop.WaitNext();
+    const TimeNs deadline = loop.WaitNext();
     // The clock, not the deadline: after the prompt the loop catches up on missed deadlines.
     const TimeNs now = ecu::MonotonicNs();
+    if (deadline > confirmed_at) late.Add(now - deadline);
     cal.Tick(now);
     if (g_calibrate_stop && !cal.finished()) cal.Abort("interrupted (SIGINT / SIGTERM)");
     if (cal.state() == experiments::CalibratorState::kClaiming && now - loop.start_ns() > wait_for_ready) {
@@ -245,7 +250,8 @@ int CalibrateCommand::Impl::RunCan(std::ostream& o) {
       } else {
         std::signal(SIGINT, OnCalibrateSignal);
         std::signal(SIGTERM, OnCalibrateSignal);
-        cal.Confirm(ecu::MonotonicNs());
+        confirmed_at = ecu::MonotonicNs();
+        cal.Confirm(confirmed_at);
       }
     }
     if (now >= next_status) {
@@ -259,8 +265,18 @@ int CalibrateCommand::Impl::RunCan(std::ostream& o) {
       if (now - finished_at >= kBlockTailNs) break;  // "block" sent every 10 ms meanwhile
     }
   }
+  // The timing figures (dead time, rates) are only as good as this loop's wake-ups: say how late
+  // they were, in the output and the report, and warn when a stall reached two control periods.
+  const double max_late_ms = ToSeconds(late.max_ns) * 1e3;
+  std::string schedule = fmt::format("schedule: {}\n", late.ToString());
+  if (late.max_ns > 20 * kNsPerMs) {
+    schedule += fmt::format("warning: this process woke up as much as {:.0f} ms late ({} periods more than 5 ms): "
+                            "the dead time and the rates may be off; rerun on an idle host (--sched-fifo helps)\n",
+                            max_late_ms, late.Over(5 * kNsPerMs));
+  }
+  o << schedule;
   return Finish(cal.result(), fmt::format("--can1 {} --can2 {}{}", can1, can2, config.empty() ? "" : " --config " + config),
-                "", o);
+                "## Host timing\n\n```\n" + schedule + "```\n", o);
 }
 
 }  // namespace ehsteer::apps

@@ -49,8 +49,27 @@ print("plant periods more than 1 ms late:", rt["schedule"]["over_1ms"], "(report
 hist = rt["schedule"]["histogram"]
 stalled = int(hist.rsplit(">5000us:", 1)[1].split()[0]) if ">5000us:" in hist else 0
 periods = rt["schedule"].get("periods", 41000)
+# The ECU's faults while the plant ran (its --log, one row per 10 ms; it starts 0.3 s before the
+# plant's 41 s and outlives it, so its wheel angle times out at the end) and its worst wake-up.
+import csv, re
+faults = {}
+for row in csv.DictReader(open(d + "/ecu.csv")):
+    if row["fault"] != "none" and float(row["time_s"]) < 41.0:
+        faults.setdefault(row["fault"], row["time_s"])
+print("ECU faults (first seen at, s):", faults or "none")
+m = re.search(r"max (\d+) us late", open(d + "/ecu.txt").read())
+ecu_late_ms = int(m.group(1)) / 1000 if m else 0.0
+plant_late_ms = rt["schedule"]["max_late_us"] / 1000
+# A stall longer than the ECU's wheel-angle deadline (50 ms timeout less its 10 ms control
+# period, steering_ecu.h) makes the ECU block the valve, as it must: a timeout fault after such
+# a stall is the host's doing, and the rest of the run no longer tracks the sine.
+stall_ms = max(ecu_late_ms, plant_late_ms)
+host_timeout = stall_ms > 40 and any("timed out" in f for f in faults)
 if abs(a - b) <= 0.10 * b:
     verdict = "ok"
+elif host_timeout:
+    verdict = (f"overloaded: a process stalled {stall_ms:.0f} ms (plant {plant_late_ms:.0f}, ECU {ecu_late_ms:.0f}), "
+               f"past the ECU's 40 ms wheel-angle deadline, and the ECU blocked the valve ({', '.join(faults)})")
 elif stalled > 0.001 * periods:
     verdict = f"overloaded: {stalled} plant periods more than 5 ms late"
 else:
