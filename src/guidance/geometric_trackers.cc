@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "common/error.h"
+#include "common/units.h"
 #include "guidance/path.h"
 
 namespace ehsteer::guidance {
@@ -41,7 +42,7 @@ TrackerOutputs PurePursuitTracker::Step(const PurePursuitInputs& in) const {
   const double dy = in.goal_y_m - in.y_m;
   const double l = std::hypot(dx, dy);
   if (l < kMinGoalDistanceM) return {0.0, TrackerStatus::kSingular};
-  const double alpha = WrapAngle(std::atan2(dy, dx) - in.yaw_rad);
+  const double alpha = WrapToPi(std::atan2(dy, dx) - in.yaw_rad);
   return Clamp(std::atan(2.0 * params_.wheelbase_m * std::sin(alpha) / l), params_.max_steer_rad);
 }
 
@@ -61,7 +62,7 @@ TrackerOutputs StanleyTracker::Step(const StanleyInputs& in) const {
     return {0.0, TrackerStatus::kNonFiniteInput};
   }
   const double delta =
-      -WrapAngle(in.heading_error_rad) -
+      -WrapToPi(in.heading_error_rad) -
       std::atan(params_.gain_per_s * in.front_lateral_m /
                 (params_.softening_m_s + std::abs(in.speed_m_s)));
   return Clamp(delta, params_.max_steer_rad);

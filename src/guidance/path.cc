@@ -7,11 +7,11 @@
 #include <fmt/format.h>
 
 #include "common/error.h"
+#include "common/units.h"
 
 namespace ehsteer::guidance {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kMinSegmentM = 1e-9;
 
 /// Closest local distance u in [0, length] on one segment to (x, y).
@@ -38,12 +38,6 @@ double ClosestU(const Segment& seg, double x_m, double y_m) {
 
 }  // namespace
 
-double WrapAngle(double a_rad) {
-  double a = std::fmod(a_rad + kPi, 2.0 * kPi);
-  if (a <= 0.0) a += 2.0 * kPi;
-  return a - kPi;
-}
-
 PathPoint SegmentPoint(const Segment& seg, double u_m) {
   PathPoint p;
   p.s_m = seg.s0_m + u_m;
@@ -56,7 +50,7 @@ PathPoint SegmentPoint(const Segment& seg, double u_m) {
   const double phi = seg.start_angle_rad + seg.direction * u_m / seg.radius_m;
   p.x_m = seg.centre_x_m + seg.radius_m * std::cos(phi);
   p.y_m = seg.centre_y_m + seg.radius_m * std::sin(phi);
-  p.heading_rad = WrapAngle(phi + seg.direction * kPi / 2.0);
+  p.heading_rad = WrapToPi(phi + seg.direction * kPi / 2.0);
   p.curvature_per_m = seg.direction / seg.radius_m;
   return p;
 }
@@ -188,7 +182,7 @@ Projection Path::Project(double x_m, double y_m, double yaw_rad, double hint_s_m
   const PathPoint& m = best.point;
   best.lateral_m =
       std::cos(m.heading_rad) * (y_m - m.y_m) - std::sin(m.heading_rad) * (x_m - m.x_m);
-  best.heading_error_rad = WrapAngle(yaw_rad - m.heading_rad);
+  best.heading_error_rad = WrapToPi(yaw_rad - m.heading_rad);
   return best;
 }
 

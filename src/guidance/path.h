@@ -101,8 +101,6 @@ class Path {
 
 /// Point on a segment at local distance u (not clamped).
 PathPoint SegmentPoint(const Segment& seg, double u_m);
-/// Wraps an angle to (-pi, pi].
-double WrapAngle(double a_rad);
 
 /// Thesis Test 1 (docs/system.md 10): three parallel straight rows of line_length_m, heading east,
 /// west, east, joined by two U-turn semicircles of turn_radius_m (left, then right), so the row

@@ -88,10 +88,10 @@ void ExpectContinuous(const Path& path) {
     const PathPoint at = path.At(segs[i].s0_m);
     EXPECT_NEAR(a.x_m, b.x_m, kGeomTolM) << "joint " << i;
     EXPECT_NEAR(a.y_m, b.y_m, kGeomTolM) << "joint " << i;
-    EXPECT_NEAR(WrapAngle(a.heading_rad - b.heading_rad), 0.0, kAngleTolRad) << "joint " << i;
+    EXPECT_NEAR(WrapToPi(a.heading_rad - b.heading_rad), 0.0, kAngleTolRad) << "joint " << i;
     EXPECT_NEAR(at.x_m, a.x_m, kGeomTolM) << "joint " << i;
     EXPECT_NEAR(at.y_m, a.y_m, kGeomTolM) << "joint " << i;
-    EXPECT_NEAR(WrapAngle(at.heading_rad - a.heading_rad), 0.0, kAngleTolRad) << "joint " << i;
+    EXPECT_NEAR(WrapToPi(at.heading_rad - a.heading_rad), 0.0, kAngleTolRad) << "joint " << i;
   }
 }
 

@@ -7,11 +7,11 @@
 #include <gtest/gtest.h>
 
 #include "common/error.h"
+#include "common/units.h"
 
 namespace ehsteer::guidance {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kGeomTolM = 1e-9;
 constexpr double kAngleTolRad = 1e-9;
 constexpr double kJointStepM = 1e-7;  ///< either side of a joint
@@ -86,7 +86,7 @@ TEST(PathTest, Test1PathIsContinuousInPositionAndHeadingAtEveryJoint) {
     const PathPoint after = path.At(s + kJointStepM);
     EXPECT_NEAR(before.x_m, after.x_m, kJointTolM) << "joint " << i;
     EXPECT_NEAR(before.y_m, after.y_m, kJointTolM) << "joint " << i;
-    EXPECT_NEAR(WrapAngle(before.heading_rad - after.heading_rad), 0.0, kJointTolM)
+    EXPECT_NEAR(WrapToPi(before.heading_rad - after.heading_rad), 0.0, kJointTolM)
         << "joint " << i;
   }
 }
