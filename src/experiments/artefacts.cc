@@ -288,6 +288,7 @@ nlohmann::json RepetitionDocument(int index, const sim::SimConfig& cfg, const st
           {"simulated_s", r.duration_s},
           {"wall_time_s", r.wall_time_s},
           {"path_completed", has_path ? nlohmann::json(r.path_completed) : nlohmann::json(nullptr)},
+          {"controller_impulses", r.controller_impulses},
           {"metrics", metrics}};
 }
 

@@ -66,6 +66,8 @@ namespace {
 const std::string kImpulseThesisFile = "thesis/path-test2-ehpv.toml";
 const std::string kImpulseSmithFile = "beyond/path-test2-smith.toml";
 
+std::string Count(const std::optional<std::uint64_t>& n) { return n ? std::to_string(*n) : "failed"; }
+
 std::size_t FileIndex(const BeyondPlan& plan, const std::string& file) {
   return static_cast<std::size_t>(std::find(plan.files.begin(), plan.files.end(), file) - plan.files.begin());
 }
@@ -91,23 +93,24 @@ BeyondPlan PlanBeyond(const std::string& root, const std::vector<std::string>& s
   return plan;
 }
 
-std::vector<Task> ImpulseTasks(const BeyondPlan& plan, BeyondImpulses& impulses) {
+Task HysteresisImpulseTask(const BeyondPlan& plan, BeyondImpulses& impulses) {
   const Scenario& thesis = plan.scenarios[FileIndex(plan, kImpulseThesisFile)];
-  const Scenario& smith = plan.scenarios[FileIndex(plan, kImpulseSmithFile)];
-  std::vector<Task> tasks;
-  for (std::size_t k = 0; k < 3; ++k) {
-    const Scenario& sc = k == 2 ? smith : thesis;
-    tasks.push_back({sc.sim.duration_s, [&impulses, &sc, k] {
-                       try {
-                         Scenario s = sc;
-                         if (k == 1) ApplySetting(s, "controller.direction=\"hysteresis\"");
-                         impulses.counts[k] = CountImpulses(std::move(s));
-                       } catch (const std::exception& ex) {
-                         impulses.errors[k] = ex.what();
-                       }
-                     }});
-  }
-  return tasks;
+  return {thesis.sim.duration_s, [&impulses, &thesis] {
+            try {
+              Scenario s = thesis;
+              ApplySetting(s, "controller.direction=\"hysteresis\"");
+              impulses.hysteresis = CountImpulses(std::move(s));
+            } catch (const std::exception& ex) {
+              impulses.error = ex.what();
+            }
+          }};
+}
+
+BeyondRun ToBeyondRun(const nlohmann::json& doc) {
+  BeyondRun r{doc["metrics"], doc["metrics_spread"], "", 0};
+  const auto& reps = doc["repetitions"];
+  if (reps.is_array() && !reps.empty()) r.first_impulses = reps[0].value("controller_impulses", std::uint64_t{0});
+  return r;
 }
 
 BeyondResult CompareBeyond(const std::string& root, const std::vector<std::string>& sets, const std::string& out_dir,
@@ -116,7 +119,7 @@ BeyondResult CompareBeyond(const std::string& root, const std::vector<std::strin
   const BeyondPlan plan = PlanBeyond(root, sets);  // all scenarios valid before any runs
   std::vector<BeyondRun> runs(plan.files.size());
   BeyondImpulses impulses;
-  std::vector<Task> tasks = ImpulseTasks(plan, impulses);
+  std::vector<Task> tasks = {HysteresisImpulseTask(plan, impulses)};
   for (std::size_t k = 0; k < plan.files.size(); ++k) {
     tasks.push_back({RunCost(plan.scenarios[k]), [&, k] {
                        try {
@@ -124,7 +127,7 @@ BeyondResult CompareBeyond(const std::string& root, const std::vector<std::strin
                          ro.out_dir = out_dir;
                          ro.plots = false;
                          const RunOutput o = RunScenario(plan.scenarios[k], ro);
-                         runs[k] = {o.doc["metrics"], o.doc["metrics_spread"], ""};
+                         runs[k] = ToBeyondRun(o.doc);
                        } catch (const std::exception& ex) {
                          runs[k].error = ex.what();
                        }
@@ -154,15 +157,23 @@ BeyondResult ReportBeyond(const BeyondPlan& plan, const std::vector<BeyondRun>& 
     r.target = r.absolute_target > 0.0 ? r.absolute_target : 0.5 * r.thesis;
     r.met = std::isfinite(r.beyond) && r.beyond <= r.target;
   }
-  // The counts as they were taken one after the other: the first failure ends them.
-  std::uint64_t* counts[3] = {&res.impulses_thesis, &res.impulses_hysteresis, &res.impulses_smith};
-  for (std::size_t k = 0; k < 3; ++k) {
-    if (!impulses.errors[k].empty()) {
-      out << "impulse count failed: " << impulses.errors[k] << "\n";
-      break;
+  // The thesis rule's and the Smith predictor's counts from their rows' runs, the hysteresis's
+  // from its own; a failed one is reported and left out.
+  auto from_run = [&](const std::string& file, const char* which, std::optional<std::uint64_t>& count) {
+    const BeyondRun& r = runs.at(FileIndex(plan, file));
+    if (r.error.empty()) {
+      count = r.first_impulses;
+    } else {
+      out << "impulse count failed (" << which << "): " << r.error << "\n";
     }
-    *counts[k] = impulses.counts[k];
+  };
+  from_run(kImpulseThesisFile, "thesis rule", res.impulses_thesis);
+  if (impulses.error.empty()) {
+    res.impulses_hysteresis = impulses.hysteresis;
+  } else {
+    out << "impulse count failed (hysteresis): " << impulses.error << "\n";
   }
+  from_run(kImpulseSmithFile, "smith", res.impulses_smith);
 
   out << "Beyond the thesis (same twin, scenarios, seeds; mean +- standard deviation of the repetitions):\n";
   out << fmt::format("{:<60} {:>20} {:>20} {:>12}  {}\n", "row", "thesis", "new", "target", "");
@@ -177,7 +188,7 @@ BeyondResult ReportBeyond(const BeyondPlan& plan, const std::vector<BeyondRun>& 
   }
   out << fmt::format("static-friction impulses on the Test 2 line (first repetition): thesis rule {}, "
                      "hysteresis (thesis controller) {}, smith {}\n",
-                     res.impulses_thesis, res.impulses_hysteresis, res.impulses_smith);
+                     Count(res.impulses_thesis), Count(res.impulses_hysteresis), Count(res.impulses_smith));
 
   std::vector<std::string> angle_labels, track_labels;
   std::vector<std::vector<double>> angle_v, angle_sd, track_v, track_sd;
@@ -227,7 +238,7 @@ ReportEntry BeyondReportEntry(const BeyondResult& res) {
   }
   e.notes += fmt::format("static-friction impulses on the Test 2 line (first repetition): thesis rule {}, "
                          "hysteresis {}, smith {}\n",
-                         res.impulses_thesis, res.impulses_hysteresis, res.impulses_smith);
+                         Count(res.impulses_thesis), Count(res.impulses_hysteresis), Count(res.impulses_smith));
   for (const auto& p : res.plots) e.plots.push_back(std::filesystem::path(p).filename().string());
   return e;
 }

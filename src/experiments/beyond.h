@@ -17,6 +17,7 @@
 #include <array>
 #include <cstdint>
 #include <ostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,15 +45,17 @@ struct BeyondRow {
 
 struct BeyondResult {
   std::vector<BeyondRow> rows;
-  /// Static-friction impulses on the Test 2 line (first repetition).
-  std::uint64_t impulses_thesis = 0, impulses_hysteresis = 0, impulses_smith = 0;
+  /// Static-friction impulses on the Test 2 line (first repetition): the thesis rule, the
+  /// hysteresis on the thesis controller, the Smith predictor; nullopt where that run failed.
+  std::optional<std::uint64_t> impulses_thesis, impulses_hysteresis, impulses_smith;
   std::vector<std::string> plots;
 };
 
 /// The issue-12 rows (steering, EPS and path tracking), not yet run.
 std::vector<BeyondRow> BeyondRows();
 
-/// Static-friction impulses the steering ECU's controller fired in the first repetition.
+/// Static-friction impulses the steering ECU's controller fired in the first repetition (the
+/// count RunScenario records as the repetition's `controller_impulses`).
 std::uint64_t CountImpulses(Scenario scenario);
 
 /// The rows' scenarios: each file the rows name (and the impulse count's two), once, in row
@@ -66,19 +69,23 @@ struct BeyondPlan {
 BeyondPlan PlanBeyond(const std::string& scenarios_root, const std::vector<std::string>& sets);
 
 /// A finished run of one of the plan's files: its metrics (mean and spread over the
-/// repetitions), or the error that stopped it.
+/// repetitions) and its first repetition's static-friction impulses, or the error that stopped it.
 struct BeyondRun {
   nlohmann::json metrics;
   nlohmann::json metrics_spread;
   std::string error;
+  std::uint64_t first_impulses = 0;
 };
-/// The impulse counts on the Test 2 line (thesis rule, hysteresis, smith) and what stopped any.
+/// A run of `RunScenario` as the plan's run: metrics, spread, the first repetition's impulses.
+BeyondRun ToBeyondRun(const nlohmann::json& run_document);
+/// The one impulse count no row's run makes: the Test 2 line with the hysteresis rule on the
+/// thesis controller (the thesis rule's and the Smith predictor's come from their rows' runs).
 struct BeyondImpulses {
-  std::array<std::uint64_t, 3> counts{};
-  std::array<std::string, 3> errors{};
+  std::uint64_t hysteresis = 0;
+  std::string error;
 };
-/// The three impulse counts as tasks writing into `impulses` (which must outlive them).
-std::vector<Task> ImpulseTasks(const BeyondPlan& plan, BeyondImpulses& impulses);
+/// That count as a task writing into `impulses` (which must outlive it).
+Task HysteresisImpulseTask(const BeyondPlan& plan, BeyondImpulses& impulses);
 
 /// Scores every row from `runs` (runs[k]: the run of plan.files[k]), prints the table and draws
 /// the bar charts into out_dir. A row whose run failed is reported NOT MET.

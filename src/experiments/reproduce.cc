@@ -327,7 +327,7 @@ ReportEntry BeyondSection(const Beyond& b, const std::vector<ScenarioRun>& main_
     if (!r.error.empty()) {
       runs.push_back({nullptr, nullptr, r.error});
     } else {
-      runs.push_back({r.output.doc["metrics"], r.output.doc["metrics_spread"], ""});
+      runs.push_back(ToBeyondRun(r.output.doc));
     }
   }
   return BeyondReportEntry(ReportBeyond(b.plan, runs, b.impulses, out_dir, table));
@@ -410,7 +410,7 @@ int Reproduce(const ReproduceOptions& opt, std::ostream& table) {
                          }
                        }});
     }
-    for (auto& t : ImpulseTasks(beyond.plan, beyond.impulses)) tasks.push_back(std::move(t));
+    tasks.push_back(HysteresisImpulseTask(beyond.plan, beyond.impulses));
   }
   const std::size_t task_count = tasks.size();
   if (opt.progress) {

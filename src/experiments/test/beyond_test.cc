@@ -3,6 +3,8 @@
 // scenarios, same seeds).
 #include "experiments/beyond.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <set>
@@ -11,6 +13,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "experiments/runner.h"
 
 namespace ehsteer::experiments {
 namespace {
@@ -76,6 +80,23 @@ TEST(BeyondTest, PlanLoadsEveryFileOnceWithTheImpulseCountsScenarios) {
   EXPECT_EQ(distinct.count("beyond/path-test2-smith.toml"), 1U);
 }
 
+// The report takes the thesis rule's and the Smith predictor's impulse counts from their rows'
+// runs: a run's first repetition must record what CountImpulses counts on its own.
+TEST(BeyondTest, ARunRecordsTheImpulsesCountImpulsesCounts) {
+  for (const char* file : {"thesis/path-test2-ehpv.toml", "beyond/path-test2-smith.toml"}) {
+    SCOPED_TRACE(file);
+    Scenario sc = LoadScenario(kScenarios + "/" + file, {"duration_s=30", "repetitions=2"});
+    RunOptions ro;
+    ro.out_dir = testing::TempDir() + "/beyond-impulses-" + std::to_string(::getpid());
+    ro.plots = false;
+    const BeyondRun run = ToBeyondRun(RunScenario(sc, ro).doc);
+    const std::uint64_t alone = CountImpulses(sc);
+    EXPECT_GT(alone, 0U);  // else the comparison proves nothing
+    EXPECT_EQ(run.first_impulses, alone);
+    std::filesystem::remove_all(ro.out_dir);
+  }
+}
+
 // ReportBeyond scores what it is given: no run of its own (reproduce hands it its own runs).
 TEST(BeyondTest, ReportScoresTheGivenRunsAndNamesTheFirstFailure) {
   const BeyondPlan plan = PlanBeyond(kScenarios, {});
@@ -91,9 +112,16 @@ TEST(BeyondTest, ReportScoresTheGivenRunsAndNamesTheFirstFailure) {
   const auto failing = std::find(plan.files.begin(), plan.files.end(), "beyond/hil-sine-smith.toml");
   ASSERT_NE(failing, plan.files.end());
   runs[static_cast<std::size_t>(failing - plan.files.begin())].error = "the simulation diverged";
+  // The thesis rule's and the Smith predictor's impulses come from their rows' first repetitions.
+  runs[static_cast<std::size_t>(std::find(plan.files.begin(), plan.files.end(), "thesis/path-test2-ehpv.toml") -
+                                plan.files.begin())]
+      .first_impulses = 215;
+  runs[static_cast<std::size_t>(std::find(plan.files.begin(), plan.files.end(), "beyond/path-test2-smith.toml") -
+                                plan.files.begin())]
+      .first_impulses = 63;
   BeyondImpulses impulses;
-  impulses.counts = {215, 85, 63};
-  impulses.errors[1] = "no ECU";
+  impulses.hysteresis = 85;
+  impulses.error = "no ECU";
   const std::string out_dir = testing::TempDir() + "/beyond-report-test";
   std::ostringstream out;
   const BeyondResult res = ReportBeyond(plan, runs, impulses, out_dir, out);
@@ -112,11 +140,13 @@ TEST(BeyondTest, ReportScoresTheGivenRunsAndNamesTheFirstFailure) {
       EXPECT_TRUE(r.met);
     }
   }
-  // The counts stop at the first failure, as when they ran one after the other.
-  EXPECT_EQ(res.impulses_thesis, 215U);
-  EXPECT_EQ(res.impulses_hysteresis, 0U);
-  EXPECT_EQ(res.impulses_smith, 0U);
-  EXPECT_NE(out.str().find("impulse count failed: no ECU"), std::string::npos) << out.str();
+  // Each count stands on its own: a failed one is named and printed as failed, never as 0.
+  EXPECT_EQ(res.impulses_thesis, std::optional<std::uint64_t>(215));
+  EXPECT_FALSE(res.impulses_hysteresis.has_value());
+  EXPECT_EQ(res.impulses_smith, std::optional<std::uint64_t>(63));
+  EXPECT_NE(out.str().find("impulse count failed (hysteresis): no ECU"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("thesis rule 215, hysteresis (thesis controller) failed, smith 63"), std::string::npos)
+      << out.str();
   EXPECT_NE(out.str().find("FAILED: the simulation diverged  NOT MET"), std::string::npos) << out.str();
   std::filesystem::remove_all(out_dir);
 }
