@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -179,6 +180,117 @@ int RunGnuplot(const std::string& script_path, std::string& messages) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// One gnuplot per thread, kept for all the thread's plots: starting gnuplot costs about 30 ms
+// of CPU, most of a small plot's cost (`reproduce` draws 38). For each script it sends
+//   reset session; reset errors; load '<script>'; unset output; print <marker> GPVAL_ERRNO
+// (`unset output` closes the image; gnuplot prints to stderr) and reads gnuplot's output up to
+// the marker line. A script that fails in a session is run again alone (RunGnuplot), which gives
+// the error its exit status and message as before; a session whose gnuplot died is restarted.
+// The images are byte for byte those of a gnuplot of their own (`reset session` restores every
+// default). gnuplot's stdin is a socket, written with MSG_NOSIGNAL, so a dead gnuplot is an
+// error here rather than a SIGPIPE; every descriptor is close-on-exec, as in RunGnuplot.
+class GnuplotSession {
+ public:
+  GnuplotSession() = default;
+  GnuplotSession(const GnuplotSession&) = delete;
+  GnuplotSession& operator=(const GnuplotSession&) = delete;
+  ~GnuplotSession() { Close(); }
+
+  /// True if gnuplot ran the script and reported no error (warnings go to `messages`).
+  bool Render(const std::string& script_path, std::string& messages) {
+    if (pid_ < 0 && !Start()) return false;
+    const std::string commands = "reset session\nreset errors\nload " + GnuplotString(AbsolutePath(script_path)) +
+                                 "\nunset output\nprint sprintf('" + std::string(kMarker) + " %d', GPVAL_ERRNO)\n";
+    if (!SendAll(commands)) {
+      Close();
+      return false;
+    }
+    std::string text;
+    std::size_t at = std::string::npos;
+    std::array<char, 512> buffer{};
+    for (;;) {
+      at = text.find(kMarker);
+      if (at != std::string::npos && text.find('\n', at) != std::string::npos) break;
+      const ssize_t n = ::read(out_, buffer.data(), buffer.size());
+      if (n > 0) {
+        text.append(buffer.data(), static_cast<std::size_t>(n));
+      } else if (n == 0 || errno != EINTR) {
+        Close();  // gnuplot died: its output so far is no verdict
+        return false;
+      }
+    }
+    const std::size_t end = text.find('\n', at);
+    const std::string status = text.substr(at + kMarker.size(), end - at - kMarker.size());
+    messages = text.substr(0, at);
+    if (end + 1 != text.size()) {  // output after the marker: this session can no longer be read
+      Close();
+    }
+    return status == " 0";
+  }
+
+ private:
+  static constexpr std::string_view kMarker = "@@ehsteer-plot-done";
+
+  bool Start() {
+    int in[2];
+    int out[2];
+    if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, in) != 0) return false;
+    if (::pipe2(out, O_CLOEXEC) != 0) {
+      ::close(in[0]);
+      ::close(in[1]);
+      return false;
+    }
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, in[1], STDIN_FILENO);
+    posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
+    posix_spawn_file_actions_adddup2(&actions, out[1], STDERR_FILENO);
+    std::string program(kGnuplotCommand);
+    char* argv[] = {program.data(), nullptr};
+    pid_t pid = 0;
+    const int rc = posix_spawnp(&pid, program.c_str(), &actions, nullptr, argv, environ);
+    posix_spawn_file_actions_destroy(&actions);
+    ::close(in[1]);
+    ::close(out[1]);
+    if (rc != 0) {
+      ::close(in[0]);
+      ::close(out[0]);
+      return false;
+    }
+    pid_ = pid;
+    in_ = in[0];
+    out_ = out[0];
+    return true;
+  }
+
+  bool SendAll(const std::string& text) const {
+    std::size_t sent = 0;
+    while (sent < text.size()) {
+      const ssize_t n = ::send(in_, text.data() + sent, text.size() - sent, MSG_NOSIGNAL);
+      if (n > 0) {
+        sent += static_cast<std::size_t>(n);
+      } else if (n < 0 && errno != EINTR) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  void Close() {
+    if (pid_ < 0) return;
+    ::close(in_);  // end of input: gnuplot exits
+    ::close(out_);
+    int status = 0;
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+    pid_ = in_ = out_ = -1;
+  }
+
+  pid_t pid_ = -1;
+  int in_ = -1;
+  int out_ = -1;
+};
+
 // Writes <output>.gp, runs gnuplot on it, and checks the image appeared.
 void RenderScript(const std::string& output_path, const std::string& script) {
   const fs::path parent = fs::absolute(output_path).parent_path();
@@ -189,7 +301,12 @@ void RenderScript(const std::string& output_path, const std::string& script) {
 
   const std::string command = fmt::format("{} {}", kGnuplotCommand, ShellQuote(script_path));
   std::string messages;
-  const int exit_status = RunGnuplot(script_path, messages);
+  thread_local GnuplotSession session;
+  int exit_status = 0;
+  if (!session.Render(script_path, messages)) {
+    messages.clear();
+    exit_status = RunGnuplot(script_path, messages);
+  }
   if (exit_status != 0) {
     // A half-written image would pass for a result; the script stays for debugging.
     fs::remove(output_path, ignored);

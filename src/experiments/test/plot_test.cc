@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -147,6 +148,34 @@ TEST_F(PlotTest, GnuplotFailureThrowsNamingCommandAndExitStatus) {
   }
   EXPECT_FALSE(fs::exists(spec.output_path)) << "a failed render must not leave an image";
   EXPECT_TRUE(fs::exists(spec.output_path + ".gp")) << "the script stays for debugging";
+}
+
+// A thread draws its plots in one gnuplot session (plot.cc): a plot after a failed one, and
+// after one with other settings, is byte for byte what a gnuplot of its own draws from its script.
+TEST_F(PlotTest, PlotsInOneSessionMatchAGnuplotOfTheirOwnAfterAFailure) {
+  EHSTEER_REQUIRE_GNUPLOT();
+  XYPlotSpec xy;
+  xy.csv_path = csv_;
+  xy.title = "path";
+  xy.lines = {XYLine{"tractor", "x_m", "y_m"}};
+  xy.output_path = (dir_ / "first.svg").string();
+  PlotXY(xy);  // equal axes, a setting the next plot must not inherit
+  PlotSpec bad = TwoPanelSpec("bad.svg");
+  bad.panels[0].lines[0].style = "no_such_style";
+  EXPECT_THROW(RenderPlot(bad), std::runtime_error);
+  const PlotSpec spec = TwoPanelSpec("after.svg");
+  RenderPlot(spec);
+  const fs::path alone = dir_ / "alone.svg";
+  std::string script = ReadFile(spec.output_path + ".gp");
+  const std::string from = "set output '" + fs::absolute(spec.output_path).string() + "'";
+  const std::size_t at = script.find(from);
+  ASSERT_NE(at, std::string::npos) << script;
+  script.replace(at, from.size(), "set output '" + fs::absolute(alone).string() + "'");
+  std::ofstream(dir_ / "alone.gp") << script;
+  ASSERT_EQ(std::system(fmt::format("gnuplot '{}'", (dir_ / "alone.gp").string()).c_str()), 0);
+  const std::string in_session = ReadFile(spec.output_path);
+  EXPECT_NE(in_session.find("<svg"), std::string::npos);
+  EXPECT_TRUE(in_session == ReadFile(alone)) << "the session's image differs from " << alone;
 }
 
 TEST_F(PlotTest, ScriptEscapesQuotesInTitles) {
