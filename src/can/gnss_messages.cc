@@ -79,9 +79,9 @@ Frame Encode(const Speed& msg, std::uint8_t source, std::uint8_t priority) {
   Frame f = MakeExtended(priority, kSpeedPgn, source, kGlobalAddress, 8);
   f.data[0] = msg.sid;
   PutU16(f, 1,
-         OptionalToRaw(msg.water_speed_m_s, kSpeedResolutionMps, 0.0, 0, kN2kU16Max, kN2kU16Na));
+         OptionalToRaw(msg.water_speed_m_s, kSpeedResolutionMPerS, 0.0, 0, kN2kU16Max, kN2kU16Na));
   PutU16(f, 3,
-         OptionalToRaw(msg.ground_speed_m_s, kSpeedResolutionMps, 0.0, 0, kN2kU16Max, kN2kU16Na));
+         OptionalToRaw(msg.ground_speed_m_s, kSpeedResolutionMPerS, 0.0, 0, kN2kU16Max, kN2kU16Na));
   f.data[5] = msg.water_reference_type;
   f.data[6] = static_cast<std::uint8_t>(0xF0 | FitBits(msg.speed_direction, 4));
   return f;
@@ -91,8 +91,8 @@ DecodeResult<Speed> DecodeSpeed(const Frame& frame) {
   if (const char* why = CheckExtended(frame, kSpeedPgn, 7)) return Reject<Speed>(why);
   Speed msg;
   msg.sid = frame.data[0];
-  msg.water_speed_m_s = OptionalFromRaw(GetU16(frame, 1), kN2kU16Max, kSpeedResolutionMps, 0.0);
-  msg.ground_speed_m_s = OptionalFromRaw(GetU16(frame, 3), kN2kU16Max, kSpeedResolutionMps, 0.0);
+  msg.water_speed_m_s = OptionalFromRaw(GetU16(frame, 1), kN2kU16Max, kSpeedResolutionMPerS, 0.0);
+  msg.ground_speed_m_s = OptionalFromRaw(GetU16(frame, 3), kN2kU16Max, kSpeedResolutionMPerS, 0.0);
   msg.water_reference_type = frame.data[5];
   msg.speed_direction = static_cast<std::uint8_t>(frame.data[6] & 0x0F);
   return Accept(msg);

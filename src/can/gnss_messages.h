@@ -33,7 +33,7 @@ DecodeResult<GnssPositionRapidUpdate> DecodeGnssPositionRapidUpdate(const Frame&
 // 2. Speed, NMEA 2000 PGN 128259, priority 2 (no period in the database; sender's choice).
 inline constexpr std::uint32_t kSpeedPgn = 128259;
 inline constexpr std::uint8_t kSpeedPriority = 2;
-inline constexpr double kSpeedResolutionMps = 0.01;
+inline constexpr double kSpeedResolutionMPerS = 0.01;
 
 struct Speed {
   std::uint8_t sid = 0xFF;                   ///< sequence id tying readings of one instant

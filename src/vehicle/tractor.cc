@@ -10,7 +10,7 @@
 namespace ehsteer::vehicle {
 namespace {
 
-constexpr double kKmhToMs = 1.0 / 3.6;
+constexpr double kKmhToMPerS = 1.0 / 3.6;
 
 /// sin(h)/h, with its Taylor series where the quotient loses precision.
 double Sinc(double h) {
@@ -19,7 +19,7 @@ double Sinc(double h) {
 }
 
 const Table1D& LoadTable() {
-  static const Table1D table({0.0, 1.0 * kKmhToMs, 3.0 * kKmhToMs},
+  static const Table1D table({0.0, 1.0 * kKmhToMPerS, 3.0 * kKmhToMPerS},
                              {kStandstillLoadN, kLoadAt1KmhN, kLoadAt3KmhN});
   return table;
 }

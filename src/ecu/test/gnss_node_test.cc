@@ -45,7 +45,7 @@ constexpr double kMeanErrorM = 0.01;    // bias of the mean of about 50 independ
 constexpr double kFloatStdM = 0.3;      // GnssParams::float_horizontal_std_m
 constexpr double kFloatStdToleranceM = 0.08;
 constexpr double kHeadingToleranceDeg = 0.1;  // INS white noise 0.01 deg, drift 20 deg/h
-constexpr double kSpeedToleranceMps = 0.05;
+constexpr double kSpeedToleranceMPerS = 0.05;
 
 vehicle::LocalFrame TestFrame() { return {kLat0Deg, kLon0Deg, kH0M}; }
 
@@ -410,10 +410,10 @@ TEST(GnssNodeTest, CountsFloatFixesOnlyDuringAnRtkOutage) {
 }
 
 TEST(GnssNodeTest, DeadReckoningCarriesTheFixToThePublicationInstant) {
-  constexpr double kSpeedMps = 2.0;
+  constexpr double kSpeedMPerS = 2.0;
   GnssRig rig{GnssNodeConfig{}};
-  rig.RunUntil(10 * kNsPerS, DrivingEast(kSpeedMps));
-  const auto s = PositionErrors(rig, [](TimeNs t) { return EastboundAntenna(kSpeedMps, t); });
+  rig.RunUntil(10 * kNsPerS, DrivingEast(kSpeedMPerS));
+  const auto s = PositionErrors(rig, [](TimeNs t) { return EastboundAntenna(kSpeedMPerS, t); });
   ASSERT_GE(s.n, 95);
   EXPECT_LT(s.max_m, kRtkMaxErrorM);
   EXPECT_LT(s.rms_m, kRtkRmsErrorM);
@@ -422,19 +422,19 @@ TEST(GnssNodeTest, DeadReckoningCarriesTheFixToThePublicationInstant) {
 }
 
 TEST(GnssNodeTest, WithoutDeadReckoningThePositionLagsByTheAgeOfTheFix) {
-  constexpr double kSpeedMps = 2.0;
+  constexpr double kSpeedMPerS = 2.0;
   GnssNodeConfig c;
   c.dead_reckoning = false;
   GnssRig rig{c};
-  rig.RunUntil(10 * kNsPerS, DrivingEast(kSpeedMps));
+  rig.RunUntil(10 * kNsPerS, DrivingEast(kSpeedMPerS));
   double mean_lag = 0.0;
   int n = 0;
   for (const auto& h : rig.Of(can::kGnssPositionPgn)) {
     const TimeNs t = SentAt(h.ts);
     const auto p = rig.PositionOf(h.frame);
-    const double lag = EastboundAntenna(kSpeedMps, t).east_m - p.east_m;
+    const double lag = EastboundAntenna(kSpeedMPerS, t).east_m - p.east_m;
     // The fix is the antenna where it was when measured: speed * (latency + age since delivery).
-    const double expected = kSpeedMps * ToSeconds(t - NewestFixMeasuredAt(t));
+    const double expected = kSpeedMPerS * ToSeconds(t - NewestFixMeasuredAt(t));
     EXPECT_NEAR(lag, expected, kRtkMaxErrorM) << "t = " << ToSeconds(t);
     mean_lag += lag;
     ++n;
@@ -443,35 +443,35 @@ TEST(GnssNodeTest, WithoutDeadReckoningThePositionLagsByTheAgeOfTheFix) {
   mean_lag /= n;
   EXPECT_GT(mean_lag, 0.08);
   // Publications alternate 50 and 150 ms after the fix's measurement: 0.1 s on average.
-  EXPECT_NEAR(mean_lag, kSpeedMps * 0.1, kMeanErrorM);
+  EXPECT_NEAR(mean_lag, kSpeedMPerS * 0.1, kMeanErrorM);
 }
 
 TEST(GnssNodeTest, DeadReckoningCoversTheLongestLatencyTheHistoryAllows) {
-  constexpr double kSpeedMps = 2.0;
+  constexpr double kSpeedMPerS = 2.0;
   GnssNodeConfig c;
   c.gnss.latency_s = 0.7;  // latency + period = 0.9 s, just inside the 1.024 s history x 0.9
   GnssRig rig{c};
-  rig.RunUntil(10 * kNsPerS, DrivingEast(kSpeedMps));
-  const auto s = PositionErrors(rig, [](TimeNs t) { return EastboundAntenna(kSpeedMps, t); });
+  rig.RunUntil(10 * kNsPerS, DrivingEast(kSpeedMPerS));
+  const auto s = PositionErrors(rig, [](TimeNs t) { return EastboundAntenna(kSpeedMPerS, t); });
   ASSERT_GE(s.n, 85);
   EXPECT_LT(s.max_m, kRtkMaxErrorM);
   EXPECT_NEAR(s.mean_east_m, 0.0, kMeanErrorM);
 }
 
 TEST(GnssNodeTest, DeadReckoningFollowsATurnWithTheInsHeading) {
-  constexpr double kSpeedMps = 2.0;
+  constexpr double kSpeedMPerS = 2.0;
   constexpr double kRadiusM = 10.0;
   // Counter-clockwise circle about (0, R), starting at the origin heading east.
   auto antenna = [&](TimeNs t) {
-    const double phi = -kPi / 2.0 + kSpeedMps * ToSeconds(t) / kRadiusM;
+    const double phi = -kPi / 2.0 + kSpeedMPerS * ToSeconds(t) / kRadiusM;
     return vehicle::Enu{kRadiusM * std::cos(phi), kRadiusM + kRadiusM * std::sin(phi), kAntennaUpM};
   };
   auto truth = [&](TimeNs t) {
     GnssTruth g;
     g.antenna = antenna(t);
-    g.yaw_rad = WrapAngleForTest(kSpeedMps * ToSeconds(t) / kRadiusM);
-    g.yaw_rate_rad_s = kSpeedMps / kRadiusM;
-    g.speed_m_s = kSpeedMps;
+    g.yaw_rad = WrapAngleForTest(kSpeedMPerS * ToSeconds(t) / kRadiusM);
+    g.yaw_rate_rad_s = kSpeedMPerS / kRadiusM;
+    g.speed_m_s = kSpeedMPerS;
     return g;
   };
   GnssRig rig{GnssNodeConfig{}};
@@ -534,16 +534,16 @@ TEST(GnssNodeTest, AttitudeCarriesTheYawOfALevelTractor) {
 }
 
 TEST(GnssNodeTest, SpeedFrameCarriesTheGroundSpeed) {
-  constexpr double kSpeedMps = 2.0;
+  constexpr double kSpeedMPerS = 2.0;
   GnssRig rig{GnssNodeConfig{}};
-  rig.RunUntil(5 * kNsPerS, DrivingEast(kSpeedMps));
+  rig.RunUntil(5 * kNsPerS, DrivingEast(kSpeedMPerS));
   const auto frames = rig.Of(can::kSpeedPgn);
   ASSERT_GE(frames.size(), 45u);
   for (const auto& h : frames) {
     const auto d = can::DecodeSpeed(h.frame);
     ASSERT_TRUE(d.ok) << d.reason;
     ASSERT_TRUE(d.value.ground_speed_m_s.has_value());
-    EXPECT_NEAR(*d.value.ground_speed_m_s, kSpeedMps, kSpeedToleranceMps);
+    EXPECT_NEAR(*d.value.ground_speed_m_s, kSpeedMPerS, kSpeedToleranceMPerS);
     EXPECT_FALSE(d.value.water_speed_m_s.has_value()) << "no water speed on a tractor";
   }
 }
@@ -557,7 +557,7 @@ TEST(GnssNodeTest, AStandingTractorReportsZeroSpeed) {
     const auto d = can::DecodeSpeed(h.frame);
     ASSERT_TRUE(d.ok && d.value.ground_speed_m_s);
     EXPECT_GE(*d.value.ground_speed_m_s, 0.0);
-    EXPECT_LE(*d.value.ground_speed_m_s, kSpeedToleranceMps);
+    EXPECT_LE(*d.value.ground_speed_m_s, kSpeedToleranceMPerS);
   }
 }
 

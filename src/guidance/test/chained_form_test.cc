@@ -22,8 +22,8 @@ using testing::BicycleStep;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kDt = 0.01;              ///< control and integration period [s]
-constexpr double kSlowMps = 2.0 / 3.6;    ///< Test 1 speed
-constexpr double kFastMps = 5.5 / 3.6;    ///< Test 2 speed
+constexpr double kSlowMPerS = 2.0 / 3.6;    ///< Test 1 speed
+constexpr double kFastMPerS = 5.5 / 3.6;    ///< Test 2 speed
 // The steer is held over each 10 ms step, a lag of half a step (3-8 mm of travel): the loop then
 // deviates from the ideal response by under 1 mm, so these tolerances are about twice that.
 constexpr double kResponseTolM = 0.002;  ///< y(s) against the ideal second-order response
@@ -108,8 +108,8 @@ TEST(ChainedFormTest, MatchesThePrintedLawIncludingTheCurvatureDerivativeTerm) {
 TEST(ChainedFormTest, OffsetResponseInPathDistanceIsTheSameAt2And5_5KmH) {
   const ChainedFormParams p;  // Kp = 0.09, Kd = 0.6: critically damped, w = 0.3 per m
   const Path path = MakeTest2Path();
-  const auto slow = RunClosedLoop(path, p, kSlowMps, {0.0, 1.0, 0.0}, 60.0);
-  const auto fast = RunClosedLoop(path, p, kFastMps, {0.0, 1.0, 0.0}, 60.0);
+  const auto slow = RunClosedLoop(path, p, kSlowMPerS, {0.0, 1.0, 0.0}, 60.0);
+  const auto fast = RunClosedLoop(path, p, kFastMPerS, {0.0, 1.0, 0.0}, 60.0);
   const double w = std::sqrt(p.kp_per_m2);
   for (double s = 2.0; s <= 50.0; s += 2.0) {
     EXPECT_NEAR(LateralAt(slow, s), CriticalResponse(1.0, w, s), kResponseTolM) << "s " << s;
@@ -124,7 +124,7 @@ TEST(ChainedFormTest, ConvergesOntoAnArcOfRadius10mFromOutside) {
   const ChainedFormParams p;
   Path path;
   path.AddArc(0.0, 10.0, 10.0, -kPi / 2.0, 2.0 * kPi, 1);  // from (0, 0) heading east, CCW
-  const auto log = RunClosedLoop(path, p, kSlowMps, {0.0, -1.0, 0.0}, 55.0);
+  const auto log = RunClosedLoop(path, p, kSlowMPerS, {0.0, -1.0, 0.0}, 55.0);
   const double w = std::sqrt(p.kp_per_m2);
   for (double s = 5.0; s <= 40.0; s += 5.0) {
     EXPECT_NEAR(LateralAt(log, s), CriticalResponse(-1.0, w, s), kResponseTolM) << "s " << s;
@@ -139,7 +139,7 @@ TEST(ChainedFormTest, NeverExceedsMaxSteerAndStillConvergesFromALargeOffset) {
   p.kd_per_m = 2.0 * std::sqrt(p.kp_per_m2);
   p.max_steer_rad = 0.5;
   const Path path = MakeTest2Path();
-  const auto log = RunClosedLoop(path, p, kFastMps, {0.0, 3.0, 0.0}, 60.0);
+  const auto log = RunClosedLoop(path, p, kFastMPerS, {0.0, 3.0, 0.0}, 60.0);
   bool saturated = false;
   for (const Sample& sample : log) {
     ASSERT_LE(std::abs(sample.steer_rad), p.max_steer_rad);

@@ -17,7 +17,7 @@ using testing::BicycleState;
 using testing::BicycleStep;
 
 constexpr double kDt = 0.01;
-constexpr double kSpeedMps = 2.0 / 3.6;
+constexpr double kSpeedMPerS = 2.0 / 3.6;
 constexpr double kWheelbaseM = 2.5;
 constexpr double kConvergedTolM = 0.02;
 constexpr double kDistanceM = 60.0;
@@ -33,7 +33,7 @@ TEST(PurePursuitTest, ConvergesFromA1mOffsetOnAStraightLine) {
     const TrackerOutputs out =
         tracker.Step({state.x_m, state.y_m, state.yaw_rad, goal.x_m, goal.y_m});
     ASSERT_LE(std::abs(out.steer_rad), tracker.params().max_steer_rad);
-    state = BicycleStep(state, kSpeedMps, out.steer_rad, kWheelbaseM, kDt);
+    state = BicycleStep(state, kSpeedMPerS, out.steer_rad, kWheelbaseM, kDt);
     hint_s = proj.point.s_m;
     proj = path.Project(state.x_m, state.y_m, state.yaw_rad, hint_s);
   }
@@ -59,9 +59,9 @@ TEST(StanleyTest, ConvergesFromA1mOffsetOnAStraightLine) {
     const Projection front = path.Project(fx, fy, state.yaw_rad, hint_s);
     hint_s = front.point.s_m;
     lateral_m = front.lateral_m;
-    const TrackerOutputs out = tracker.Step({front.lateral_m, front.heading_error_rad, kSpeedMps});
+    const TrackerOutputs out = tracker.Step({front.lateral_m, front.heading_error_rad, kSpeedMPerS});
     ASSERT_LE(std::abs(out.steer_rad), tracker.params().max_steer_rad);
-    state = BicycleStep(state, kSpeedMps, out.steer_rad, kWheelbaseM, kDt);
+    state = BicycleStep(state, kSpeedMPerS, out.steer_rad, kWheelbaseM, kDt);
   }
   EXPECT_LT(std::abs(lateral_m), kConvergedTolM);
 }

@@ -95,7 +95,7 @@ TEST(TrackingErrorTest, ChainedFormDrivesTest1At2KmHWithSmallErrorsOnStraightsAn
   const ChainedFormParams params;
   const ChainedFormTracker tracker(params);
   constexpr double kDt = 0.01;
-  constexpr double kSpeedMps = 2.0 / 3.6;
+  constexpr double kSpeedMPerS = 2.0 / 3.6;
   testing::BicycleState state{0.0, 0.0, 0.0};
   Track t;
   double hint_s = 0.0;
@@ -108,7 +108,7 @@ TEST(TrackingErrorTest, ChainedFormDrivesTest1At2KmHWithSmallErrorsOnStraightsAn
     const TrackerOutputs out = tracker.Step({proj.lateral_m, proj.heading_error_rad,
                                              proj.point.curvature_per_m,
                                              proj.point.dcurvature_ds});
-    state = testing::BicycleStep(state, kSpeedMps, out.steer_rad, params.wheelbase_m, kDt);
+    state = testing::BicycleStep(state, kSpeedMPerS, out.steer_rad, params.wheelbase_m, kDt);
   }
   const TrackingErrorResult r = ComputeTrackingError(path, t.xs, t.ys);
   // The law is exact for this model and the steer is instantaneous, so only the steer held over

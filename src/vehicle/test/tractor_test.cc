@@ -115,9 +115,9 @@ TEST(TractorTest, LateralSlipHasTheConfiguredStationaryStatisticsWithASeed) {
   const double mean = sum / n;
   const double var = sum_sq / n - mean * mean;
   constexpr double kStdRelTol = 0.1;
-  constexpr double kMeanTolMS = 0.003;
+  constexpr double kMeanTolMPerS = 0.003;
   constexpr double kCorrTol = 0.1;
-  EXPECT_NEAR(mean, 0.0, kMeanTolMS);
+  EXPECT_NEAR(mean, 0.0, kMeanTolMPerS);
   EXPECT_NEAR(std::sqrt(var), p.lateral_slip_std_m_s, kStdRelTol * p.lateral_slip_std_m_s);
   // Autocorrelation at one correlation time is exp(-1).
   EXPECT_NEAR(lag_sum / (n - lag) / var, std::exp(-1.0), kCorrTol);
