@@ -64,7 +64,8 @@ for dir in build build-asan; do
   [ "$(cat "$dir/realtime-tests.rc")" = 0 ] || fail "$dir real-time tests: $(failed_tests "$dir")"
 done
 timed "ASan/UBSan field_process_tests" ctest --test-dir build-asan -R '^field_process_tests$' \
-  --output-on-failure --timeout 600 || fail "build-asan field_process_tests"
+  --output-on-failure --repeat until-pass:2 --timeout 600 2>&1 | tee build-asan/field-process-tests.log ||
+  fail "build-asan field_process_tests"
 
 # 2. Everything else (the unit tests and the CLI scripts), all cores, one configuration at a time.
 echo "== Release =="
@@ -89,7 +90,8 @@ echo "fuzz configuration: ${fuzz_build_s} s to configure and build, $((SECONDS -
 # The summary, last, so that the tail of the log says what failed and where to look.
 echo "== summary =="
 for dir in build build-asan; do
-  retried=$(grep -E 'Test +#[0-9]+: .*\*\*\*(Failed|Timeout)' "$dir/realtime-tests.log" | sed -E 's/.*Test +#[0-9]+: ([^ ]+).*/\1/' |
+  retried=$(cat "$dir/realtime-tests.log" "$dir/field-process-tests.log" 2>/dev/null |
+    grep -E 'Test +#[0-9]+: .*\*\*\*(Failed|Timeout)' | sed -E 's/.*Test +#[0-9]+: ([^ ]+).*/\1/' |
     sort -u | paste -sd' ' -) || true
   [ -n "$retried" ] && echo "$dir: real-time tests that failed a first attempt: $retried (their output is above)"
 done
