@@ -57,6 +57,13 @@ void PrintResult(const experiments::CalibrationResult& r, std::ostream& out) {
   }
   out << fmt::format("calibration took {:.1f} s ({} set-points measured again: their directions disagreed)\n",
                      r.duration_s, r.rate_repeats);
+  out << fmt::format("wheel angles while steering: {}, longest gap {:.1f} ms\n", r.angle_frames,
+                     r.max_angle_gap_s * 1e3);
+  if (r.AngleGapSuspect()) {
+    out << fmt::format("warning: the wheel angle (0x105) paused for {:.0f} ms while it steered (a stalled sensor, "
+                       "bus or host): the dead time and the rates may be off; calibrate again\n",
+                       r.max_angle_gap_s * 1e3);
+  }
 }
 
 }  // namespace

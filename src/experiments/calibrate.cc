@@ -127,6 +127,12 @@ void Calibrator::Fail(const std::string& reason) {
 
 void Calibrator::Abort(const char* reason) { Fail(reason); }
 
+bool CalibrationResult::AngleGapSuspect() const {
+  if (angle_frames < 2) return false;
+  const double mean_gap_s = duration_s / static_cast<double>(angle_frames - 1);
+  return max_angle_gap_s > 0.020 && max_angle_gap_s > 3.0 * mean_gap_s;
+}
+
 void Calibrator::Drain(TimeNs now) {
   can::Frame f;
   TimeNs ts = 0;
@@ -144,6 +150,12 @@ void Calibrator::Drain(TimeNs now) {
     if (!std::isfinite(a) || std::fabs(a) > kMaxSensorDeg) {
       pending_fault_ = fmt::format("wheel angle {} is beyond the sensor's +-{} deg", a, kMaxSensorDeg);
       continue;
+    }
+    if (state_ == CalibratorState::kRunning) {
+      if (result_.angle_frames > 0) {
+        result_.max_angle_gap_s = std::max(result_.max_angle_gap_s, ToSeconds(now - angle_time_));
+      }
+      ++result_.angle_frames;
     }
     have_angle_ = true;
     angle_deg_ = a;
@@ -847,8 +859,11 @@ std::vector<std::string> WriteCalibrationReport(const CalibrationResult& r, cons
     md += fmt::format("| {:.0f} | {} | {} |\n", l ? l->setpoint : rt->setpoint, l ? Num(l->rate_deg_s, "{:.2f}") : "",
                       rt ? Num(rt->rate_deg_s, "{:.2f}") : "");
   }
-  md += fmt::format("\nSet-points measured again (directions more than 10 % apart): {}. Calibration time: {:.1f} s.\n\n",
+  md += fmt::format("\nSet-points measured again (directions more than 10 % apart): {}. Calibration time: {:.1f} s.\n",
                     r.rate_repeats, r.duration_s);
+  md += fmt::format("Wheel angles received while steering: {}, the longest gap between two {:.1f} ms{}.\n\n",
+                    r.angle_frames, r.max_angle_gap_s * 1e3,
+                    r.AngleGapSuspect() ? " (SUSPECT: more than 20 ms and three times the mean; measure again)" : "");
   for (const auto& p : written) {
     if (p.ends_with(".svg")) md += "![" + fs::path(p).filename().string() + "](" + fs::path(p).filename().string() + ")\n\n";
   }
@@ -879,6 +894,8 @@ std::vector<std::string> WriteCalibrationReport(const CalibrationResult& r, cons
   j["tau_dt_s"] = r.tau_dt_s ? nlohmann::json(*r.tau_dt_s) : nlohmann::json(nullptr);
   j["duration_s"] = r.duration_s;
   j["rate_repeats"] = r.rate_repeats;
+  j["angle_frames"] = r.angle_frames;
+  j["max_angle_gap_s"] = r.max_angle_gap_s;
   j["settings"] = ControllerSettings(r);
   write(path("calibration.json"), j.dump(2) + "\n");
   return written;

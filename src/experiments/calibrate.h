@@ -101,6 +101,13 @@ struct CalibrationResult {
   CalibrationSeries all;     ///< every control step of the calibration (10 ms)
   int rate_repeats = 0;      ///< set-points measured again (their directions disagreed)
   double duration_s = 0.0;
+  /// The wheel angles (0x105) while it steered: how many, and the longest time between two.
+  /// A gap of several sensor periods (a stalled sensor, bus or host) delays the timing figures.
+  std::uint64_t angle_frames = 0;
+  double max_angle_gap_s = 0.0;
+  /// True when the longest gap exceeds 20 ms and three times the mean: the dead time and the
+  /// rates may be off and should be measured again.
+  bool AngleGapSuspect() const;
 };
 
 enum class CalibratorState { kClaiming, kReady, kRunning, kDone, kAborted };

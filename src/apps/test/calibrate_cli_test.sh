@@ -100,8 +100,10 @@ import re
 def worst_ms(path):
     late = [int(x) for x in re.findall(r"max (\d+) us late", open(path).read())]
     return max(late, default=0) / 1000
-stall = max(worst_ms(out + "/udp.txt"), worst_ms(out + "/plant-1.txt"))
-print(f"worst wake-up: {stall:.1f} ms late (calibrator {worst_ms(out + '/udp.txt'):.1f}, plant {worst_ms(out + '/plant-1.txt'):.1f})")
+gap_ms = u["max_angle_gap_s"] * 1e3  # as the calibrator saw the plant's 10 ms wheel angles
+stall = max(worst_ms(out + "/udp.txt"), worst_ms(out + "/plant-1.txt"), gap_ms - 10)
+print(f"worst wake-up: calibrator {worst_ms(out + '/udp.txt'):.1f} ms late, plant {worst_ms(out + '/plant-1.txt'):.1f} ms; "
+      f"longest wheel-angle gap {gap_ms:.1f} ms")
 print("verdict", "ok" if bad == 0 else (f"overloaded: a process woke up {stall:.0f} ms late" if stall > 20 else "bad"))
 PY
 cat "$out/verdict.txt"

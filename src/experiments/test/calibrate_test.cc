@@ -144,6 +144,7 @@ struct FakeRun {
   std::string reason;
   int commands_after_end = 0;
   int open_after_end = 0;
+  CalibrationResult result;
 };
 template <class AngleAt>
 FakeRun RunAgainstFakeSensor(AngleAt angle_at) {
@@ -181,7 +182,26 @@ FakeRun RunAgainstFakeSensor(AngleAt angle_at) {
   }
   run.state = cal.state();
   run.reason = cal.result().abort_reason;
+  run.result = cal.result();
   return run;
+}
+
+// The wheel angle's gaps while it steers: every 10 ms on the twin; a sensor that pauses for 60 ms
+// (under the 0.2 s --wheel-timeout, so the run goes on) makes the result suspect.
+TEST(Calibrator, ReportsTheLongestWheelAngleGapAndFlagsAPause) {
+  const auto& twin = Nominal();
+  EXPECT_GT(twin.angle_frames, 1000U);
+  EXPECT_NEAR(twin.max_angle_gap_s, 0.010, 0.0015);  // the sensor's 10 ms, +- the node's 1 ms loop
+  EXPECT_FALSE(twin.AngleGapSuspect());
+  const auto steady = RunAgainstFakeSensor([](double) { return std::optional<double>(0.0); });
+  EXPECT_NEAR(steady.result.max_angle_gap_s, 0.010, 0.0015);
+  EXPECT_FALSE(steady.result.AngleGapSuspect());
+  const auto paused = RunAgainstFakeSensor([](double t) {
+    return t >= 2.0 && t < 2.05 ? std::nullopt : std::optional<double>(0.0);
+  });
+  EXPECT_EQ(paused.state, CalibratorState::kRunning) << paused.reason;
+  EXPECT_NEAR(paused.result.max_angle_gap_s, 0.060, 0.0015);
+  EXPECT_TRUE(paused.result.AngleGapSuspect());
 }
 
 TEST(Calibrator, WheelAngleTimeoutAbortsAndBlocksTheValve) {
