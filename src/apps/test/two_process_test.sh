@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # The steering ECU and the twin as two processes over the UDP bus on loopback: the HIL sine
-# (full controller, 41 s) in real time, compared with the in-process run of the same scenario.
+# (full controller, 41 s) in real time, compared with the in-process twin of the same scenario.
 # Both processes ask for SCHED_FIFO (granted to root; otherwise they say so and run normally).
-# The real-time run's RMS is typically 4-9 % above the in-process one on this 2-vCPU machine,
-# whose wake-ups are occasionally several ms late; a run that misses the 10 % bound is repeated
-# once, and both results are printed.
+# The two processes start their 10 ms clocks independently, so the ECU's control step falls at a
+# random phase after the sensor's sample; in process that phase is sim.ecu_phase_s (1 ms), and
+# the RMS moves with it by several per cent (the angle the controller sees is 0-10 ms old). The
+# reference is therefore the twin's range over the ten phases 0..9 ms, with the dead time the
+# ECU is given; the real-time run must fall within it, widened by 5 % (the loopback's latency and
+# the host's jitter). A run outside is repeated once, and both results are printed.
 set -u
 scenario=scenarios/thesis/hil-sine-p-dt-db-sf.toml
 source "$(dirname "${BASH_SOURCE[0]}")/check.sh"
@@ -15,6 +18,14 @@ trap '[ -n "$ecu_pid" ] && kill $ecu_pid 2>/dev/null; rm -rf "$out"' EXIT
 "$EHSTEER" run "$scenario" --set duration_s=41 --out "$out/inproc" --json > "$out/inproc.json"
 # The ECU process does not run the twin: it is given the dead time the in-process run used.
 tau=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["config"]["tau_dt_s"])' "$out/inproc.json")
+# The twin at every phase of the ECU's control step after the sensor's sample, this dead time.
+# (Under the sanitizers the comparison is reported, not asserted: the in-process run stands for all.)
+phases="0 1 2 3 4 5 6 7 8 9"
+[ "${EHSTEER_SANITIZED:-0}" = 1 ] && phases=""
+for ms in $phases; do
+  "$EHSTEER" run "$scenario" --set duration_s=41 --set repetitions=1 --set "controller.tau_dt_s=$tau" \
+    --set "sim.ecu_phase_s=0.00$ms" --out "$out/phase" --json > "$out/phase-$ms.json"
+done
 check "an ECU without controller.tau_dt_s refuses to start (exit 2, names the key)" \
   "\"$EHSTEER\" ecu --config $scenario --can1 udp:127.0.0.1:1,2 --can2 udp:127.0.0.1:3,4 --duration 1 2>&1 >/dev/null | grep -q 'controller.tau_dt_s'"
 
@@ -35,13 +46,17 @@ run_pair() {
   wait $ecu_pid; echo $? > "$d/ecu_rc"
   ecu_pid=""
   tail -3 "$d/ecu.txt"
-  python3 - "$d" "$out/inproc.json" <<'PY'
+  python3 - "$d" "$out" <<'PY'
 import json, sys, glob
-d = sys.argv[1]
+d, out = sys.argv[1], sys.argv[2]
 rt = json.load(open(glob.glob(d + "/*-realtime.json")[0]))
-ip = json.load(open(sys.argv[2]))
-a = rt["metrics"]["rms_angle_error_deg"]; b = ip["metrics"]["rms_angle_error_deg"]
-print(f"two processes: rms {a:.4f} deg; in-process: rms {b:.4f} deg; difference {100*abs(a-b)/b:.1f} %")
+files = sorted(glob.glob(out + "/phase-*.json")) or [out + "/inproc.json"]
+twin = [json.load(open(f))["metrics"]["rms_angle_error_deg"] for f in files]
+a = rt["metrics"]["rms_angle_error_deg"]
+lo, hi = min(twin), max(twin)
+print(f"twin at {len(twin)} ECU phase(s) (0..9 ms): rms " + " ".join(f"{x:.4f}" for x in twin) + " deg")
+print(f"two processes: rms {a:.4f} deg; the twin's range {lo:.4f} .. {hi:.4f} deg, widened by 5 %: "
+      f"{0.95 * lo:.4f} .. {1.05 * hi:.4f}")
 print("plant schedule:", rt["schedule"]["histogram"])
 print("plant periods more than 1 ms late:", rt["schedule"]["over_1ms"], "(reported, not asserted: shared machine)")
 # A loop that stalled for more than 5 ms in over 0.1 % of its periods did not run in real time
@@ -65,7 +80,7 @@ plant_late_ms = rt["schedule"]["max_late_us"] / 1000
 # a stall is the host's doing, and the rest of the run no longer tracks the sine.
 stall_ms = max(ecu_late_ms, plant_late_ms)
 host_timeout = stall_ms > 40 and any("timed out" in f for f in faults)
-if abs(a - b) <= 0.10 * b:
+if 0.95 * lo <= a <= 1.05 * hi:
     verdict = "ok"
 elif host_timeout:
     verdict = (f"overloaded: a process stalled {stall_ms:.0f} ms (plant {plant_late_ms:.0f}, ECU {ecu_late_ms:.0f}), "
@@ -82,7 +97,7 @@ PY
 run_pair 1
 final=1
 if [ "$(cat "$out/1/verdict" 2>/dev/null)" != ok ] && [ "${EHSTEER_SANITIZED:-0}" != 1 ]; then
-  echo "outside 10 % on the first run: repeating once"
+  echo "outside the twin's range on the first run: repeating once"
   run_pair 2
   final=2
 fi
@@ -91,10 +106,10 @@ check "plant process completed" "[ \"\$(cat $d/plant_rc)\" = 0 ]"
 check "ecu process completed" "[ \"\$(cat $d/ecu_rc)\" = 0 ]"
 check "ECU was active and sent valve commands" "grep -q 'active' $d/ecu.txt"
 if [ "${EHSTEER_SANITIZED:-0}" = 1 ]; then
-  echo "SKIP RMS within 10 %: sanitizer build, the processes run several times slower (verdict: $(cat $d/verdict))"
+  echo "SKIP RMS within the twin's range: sanitizer build, the processes run several times slower (verdict: $(cat $d/verdict))"
 elif grep -q '^overloaded' "$d/verdict"; then
-  echo "SKIP RMS within 10 %: the machine did not keep real time ($(cat $d/verdict)); not a verdict on the ECU"
+  echo "SKIP RMS within the twin's range: the machine did not keep real time ($(cat $d/verdict)); not a verdict on the ECU"
 else
-  check "RMS angle error agrees with the in-process run within 10 %" "[ \"\$(cat $d/verdict)\" = ok ]"
+  check "RMS angle error within the twin's range over the ECU's phases (+- 5 %)" "[ \"\$(cat $d/verdict)\" = ok ]"
 fi
 finish
