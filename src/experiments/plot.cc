@@ -205,12 +205,16 @@ class GnuplotSession {
       Close();
       return false;
     }
+    // The marker is gnuplot's last line for this script: at the start of a line (a message that
+    // quotes a title holding the marker text cannot end the read early).
     std::string text;
     std::size_t at = std::string::npos;
     std::array<char, 512> buffer{};
     for (;;) {
-      at = text.find(kMarker);
-      if (at != std::string::npos && text.find('\n', at) != std::string::npos) break;
+      at = text.rfind(kMarker);
+      if (at != std::string::npos && (at == 0 || text[at - 1] == '\n') && text.find('\n', at) != std::string::npos) {
+        break;
+      }
       const ssize_t n = ::read(out_, buffer.data(), buffer.size());
       if (n > 0) {
         text.append(buffer.data(), static_cast<std::size_t>(n));
@@ -222,10 +226,11 @@ class GnuplotSession {
     const std::size_t end = text.find('\n', at);
     const std::string status = text.substr(at + kMarker.size(), end - at - kMarker.size());
     messages = text.substr(0, at);
-    if (end + 1 != text.size()) {  // output after the marker: this session can no longer be read
-      Close();
-    }
-    return status == " 0";
+    // Anything unexpected (output after the marker, an error) ends the session: the next plot
+    // starts a fresh gnuplot, so no stale line can be read as its verdict.
+    const bool ok = end + 1 == text.size() && status == " 0";
+    if (!ok) Close();
+    return ok;
   }
 
  private:
