@@ -51,8 +51,13 @@ void GnssNode::Tick(TimeNs now, const GnssTruth& truth) {
   if (last_tick_ >= 0 && now > last_tick_) {
     const double dt = ToSeconds(now - last_tick_);
     const double h = ins_.sample().heading_rad;
-    odometer_.east_m += speed_meas_m_s_ * dt * std::cos(h);
-    odometer_.north_m += speed_meas_m_s_ * dt * std::sin(h);
+    if (h != odometer_heading_rad_) {
+      odometer_heading_rad_ = h;
+      cos_heading_ = std::cos(h);
+      sin_heading_ = std::sin(h);
+    }
+    odometer_.east_m += speed_meas_m_s_ * dt * cos_heading_;
+    odometer_.north_m += speed_meas_m_s_ * dt * sin_heading_;
   }
   last_tick_ = now;
   odometer_.t = now;

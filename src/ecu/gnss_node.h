@@ -90,6 +90,9 @@ class GnssNode {
   DrSample odometer_;
   DrSample odometer_at_fix_;
   TimeNs last_tick_ = -1;
+  /// cos and sin of the INS heading the odometer last used: it changes every 10 ms, the
+  /// odometer integrates every tick.
+  double odometer_heading_rad_ = 0.0, cos_heading_ = 1.0, sin_heading_ = 0.0;
   double speed_meas_m_s_ = 0.0;
   TimeNs next_publish_ = 0;
   std::uint8_t sid_ = 0;
