@@ -443,18 +443,24 @@ int main(int argc, char** argv) {
       if (json) {
         std::cout << j.dump() << std::endl;
       } else {
-        std::cout << fmt::format("realtime_factor     {:.0f}  (target >= 2000; {} s simulated in {:.3f} s)\n",
-                                 j["realtime_factor"].get<double>(), bench_s, j["wall_s"].get<double>());
-        std::cout << fmt::format("controller_step_ns  {:.1f}  (target <= 200)\n", j["controller_step_ns"].get<double>());
+        // The targets of docs/benchmarks.md "Speed" (issue 9), each judged on this run.
+        auto verdict = [](bool met) { return met ? "met" : "NOT MET"; };
+        const double rf = j["realtime_factor"].get<double>();
+        std::cout << fmt::format("realtime_factor     {:.0f}  (target >= 10000: {}; {} s simulated in {:.3f} s)\n", rf,
+                                 verdict(rf >= 10000.0), bench_s, j["wall_s"].get<double>());
+        const double cs = j["controller_step_ns"].get<double>();
+        std::cout << fmt::format("controller_step_ns  {:.1f}  (target <= 200: {})\n", cs, verdict(cs <= 200.0));
         std::cout << fmt::format("smith_step_ns       {:.1f}  (Smith predictor, issue 12)\n", j["smith_step_ns"].get<double>());
         std::cout << fmt::format("codec_messages_per_s      {:.3g}\n", j["codec_messages_per_s"].get<double>());
         std::cout << fmt::format("virtual_bus_frames_per_s  {:.3g}\n", j["virtual_bus_frames_per_s"].get<double>());
         if (j.contains("field_realtime_factor")) {
-          std::cout << fmt::format("field_realtime_factor     {:.0f}  (path tracking, {:.0f} s simulated in {:.3f} s{})\n",
-                                   j["field_realtime_factor"].get<double>(), j["field_simulated_s"].get<double>(),
-                                   j["field_wall_s"].get<double>(),
-                                   j["field_path_completed"].get<bool>() ? "" : ", path NOT completed");
-          std::cout << fmt::format("field_hour_wall_s         {:.2f}  (target < 10)\n", j["field_hour_wall_s"].get<double>());
+          const double ff = j["field_realtime_factor"].get<double>();
+          std::cout << fmt::format(
+              "field_realtime_factor     {:.0f}  (target >= 5000: {}; path tracking, {:.0f} s simulated in {:.3f} s{})\n",
+              ff, verdict(ff >= 5000.0), j["field_simulated_s"].get<double>(), j["field_wall_s"].get<double>(),
+              j["field_path_completed"].get<bool>() ? "" : ", path NOT completed");
+          const double fh = j["field_hour_wall_s"].get<double>();
+          std::cout << fmt::format("field_hour_wall_s         {:.2f}  (target < 10: {})\n", fh, verdict(fh < 10.0));
         }
       }
       return 0;
