@@ -14,7 +14,6 @@
 // the impulse counts go to RunTasks (experiments/runner.h), ReportBeyond scores and prints.
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <ostream>
 #include <optional>
